@@ -1,6 +1,7 @@
 """Redraw time of the live cut-off explorer against re-creating the figure on every change.
 
-Builds :func:`vaultlib.explore.explorer` on the trials of ``vaultlib.film.load_trials()`` (with
+Builds :func:`vaultlib.views.explore.explorer` on the trials of ``vaultlib.film.load_trials()``
+(with
 their truth from ``data_dir()/truth`` when present), moves the cut-off slider 50 times and
 prints the median redraw time, the same for a baseline that draws a new matplotlib figure and
 saves it as PNG on every change (what a naive ``interact`` callback does), their ratio, and
@@ -16,7 +17,8 @@ import time
 
 import numpy as np
 
-from vaultlib import explore, film
+from vaultlib import film
+from vaultlib.views import explore
 
 CHANGES = 50
 TARGET_MS = 50.0

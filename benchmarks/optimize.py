@@ -11,9 +11,8 @@ from __future__ import annotations
 import argparse
 import time
 
-from vaultlib import implicit
-from vaultlib.modern import solve_modern
-from vaultlib.optimize import reproduce_thesis
+from vaultlib.optimize import implicit, reproduce_thesis
+from vaultlib.optimize.modern import solve_modern
 
 
 def main() -> None:

@@ -1,4 +1,4 @@
-"""vaultlib.animation: frame count, offline and reproducible HTML, bad input."""
+"""vaultlib.views.animation: frame count, offline and reproducible HTML, bad input."""
 
 import re
 
@@ -6,9 +6,10 @@ import matplotlib
 import numpy as np
 import pytest
 
-from vaultlib import animation
 from vaultlib.kinematics import q_to_joints
+from vaultlib.postflight import simulation
 from vaultlib.segments import thesis_body
+from vaultlib.views import animation
 
 matplotlib.use("Agg")
 
@@ -64,7 +65,7 @@ def test_same_input_same_html():
 
 def test_resample_keeps_ends_and_order():
     a = np.arange(10.0)
-    r = animation.resample(a, 4)
+    r = simulation.resample(a, 4)
     assert r[0] == a[0] and r[-1] == a[-1] and np.all(np.diff(r) > 0)
 
 
@@ -98,13 +99,13 @@ def test_bad_uid_and_bad_resample_raise(anim, html):
     with pytest.raises(ValueError, match="uid"):
         animation.animation_html(anim, uid="1; alert(1)")
     with pytest.raises(ValueError, match="n"):
-        animation.resample(np.arange(3), 0)
+        simulation.resample(np.arange(3), 0)
     with pytest.raises(ValueError, match="sequence"):
-        animation.resample([], 2)
+        simulation.resample([], 2)
 
 
 def test_resample_phases_keeps_each_phase_ends():
-    out = animation.resample_phases([np.arange(5), np.arange(10, 30)], [3, 4])
+    out = simulation.resample_phases([np.arange(5), np.arange(10, 30)], [3, 4])
     assert out.tolist()[:3] == [0, 2, 4] and out[3] == 10 and out[-1] == 29
     with pytest.raises(ValueError, match="counts"):
-        animation.resample_phases([np.arange(5)], [2, 3])
+        simulation.resample_phases([np.arange(5)], [2, 3])

@@ -1,14 +1,15 @@
-"""Tests of vaultlib.constraints on trials built from known motions."""
+"""Tests of vaultlib.optimize.constraints on trials built from known motions."""
 
 import numpy as np
 import pytest
 
-from vaultlib import kinematics, ritz, thesis
+from vaultlib import kinematics, thesis
 from vaultlib.constants import G
-from vaultlib.constraints import CHEETHAM_OMEGA, FORM_RANGE, combine_extrema, derive_bounds
 from vaultlib.film import Trial
+from vaultlib.optimize import ritz
+from vaultlib.optimize.constraints import CHEETHAM_OMEGA, FORM_RANGE, combine_extrema, derive_bounds
+from vaultlib.optimize.starts import feasible_start
 from vaultlib.segments import THESIS_LENGTHS, thesis_body
-from vaultlib.starts import feasible_start
 
 BODY = thesis_body()
 FPS = 100.0

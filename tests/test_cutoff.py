@@ -1,10 +1,11 @@
-"""Tests of vaultlib.cutoff: the cut-off selectors, on signals of known spectrum."""
+"""Tests of vaultlib.smoothing.cutoff: the cut-off selectors, on signals of known spectrum."""
 
 import numpy as np
 import pytest
 from signals import F_TOP, FS, band_limited
 
-from vaultlib.cutoff import (
+from vaultlib.smoothing import butterworth, oracle_cutoff
+from vaultlib.smoothing.cutoff import (
     METHODS,
     default_cutoffs,
     power_spectrum_cutoff,
@@ -15,7 +16,6 @@ from vaultlib.cutoff import (
     whiteness,
     whiteness_cutoff,
 )
-from vaultlib.smoothing import butterworth, oracle_cutoff
 
 # --- sign changes -----------------------------------------------------------------------------
 

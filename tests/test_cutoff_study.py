@@ -4,8 +4,9 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from vaultlib import assessment, cutoff_study, film, smoothing
-from vaultlib.explore_data import COORDINATES, DERIVATIVES
+from vaultlib import assessment, film, smoothing
+from vaultlib.smoothing import study as cutoff_study
+from vaultlib.smoothing.explorer_data import COORDINATES, DERIVATIVES
 
 GRID = np.arange(2.0, 20.5, 0.5)  # Hz, an oracle grid like the chapter's
 SEEDS = (0, 1)

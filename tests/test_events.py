@@ -6,9 +6,10 @@
 import numpy as np
 import pytest
 
-from vaultlib import events, kinematics
-from vaultlib.checks import TrialFormatError
+from vaultlib import kinematics
 from vaultlib.constants import G
+from vaultlib.film.checks import TrialFormatError
+from vaultlib.importers import events
 from vaultlib.segments import thesis_body
 
 BODY = thesis_body()

@@ -1,8 +1,10 @@
-"""Tests of vaultlib.explore and vaultlib.explore_data: the curves, live widget, static HTML.
+"""Tests of vaultlib.views.explore and vaultlib.smoothing.explorer_data: the curves, live widget,
+static HTML.
 
 The trials are built here: a smooth motion of the seven generalized coordinates, turned into
 joints by ``q_to_joints`` (the truth) and given seeded Gaussian noise on every joint (the raw
-trial), so every curve can be checked against vaultlib.smoothing and vaultlib.cutoff directly.
+trial), so every curve can be checked against vaultlib.smoothing and vaultlib.smoothing.cutoff
+directly.
 """
 
 from __future__ import annotations
@@ -18,11 +20,13 @@ import numpy as np
 import pytest
 from PIL import Image
 
-from vaultlib import explore, explore_data, film
-from vaultlib.cutoff import sign_change_count
+from vaultlib import film
 from vaultlib.kinematics import joints_to_q, q_to_joints
 from vaultlib.segments import THESIS_LENGTHS, thesis_body
 from vaultlib.smoothing import butterworth, derivative
+from vaultlib.smoothing import explorer_data as explore_data
+from vaultlib.smoothing.cutoff import sign_change_count
+from vaultlib.views import explore
 
 FS = 100.0  # Hz, the thesis's film rate
 N = 124  # frames, as trial 2's x1 in the thesis
@@ -165,7 +169,7 @@ def test_bad_trial_lists_are_refused(pair):
         explore.ExplorerData([raw_trial], [short])
 
 
-@pytest.mark.parametrize("module", ["vaultlib.explore_data", "vaultlib.explore"])
+@pytest.mark.parametrize("module", ["vaultlib.smoothing.explorer_data", "vaultlib.views.explore"])
 def test_core_imports_no_plotting_or_widgets(module):
     code = f"import sys, {module}; print(*(m in sys.modules for m in ('matplotlib', 'ipywidgets')))"
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)

@@ -16,7 +16,7 @@ import numpy as np
 import pytest
 
 from vaultlib import film
-from vaultlib.checks import KEY_ORDER, TrialFormatError
+from vaultlib.film.checks import KEY_ORDER, TrialFormatError
 from vaultlib.kinematics import q_to_joints
 from vaultlib.segments import THESIS_LENGTHS, body_model, thesis_body
 
@@ -396,7 +396,7 @@ def test_synthetic_data_must_say_so(files):
 
 
 def test_blank_template_is_the_format(files, tmp_path):
-    template = Path(film.__file__).resolve().parent.parent / "data" / "template"
+    template = Path(film.__file__).resolve().parents[2] / "data" / "template"
     header = (template / "trial.csv").read_text().splitlines()
     assert header == [",".join(film.COLUMNS)]
     blank = json.loads((template / "trial.json").read_text())

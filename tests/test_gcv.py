@@ -1,12 +1,12 @@
-"""Tests of vaultlib.gcv: the GCV smoothing spline and its equivalent cut-off."""
+"""Tests of vaultlib.smoothing.gcv: the GCV smoothing spline and its equivalent cut-off."""
 
 import numpy as np
 import pytest
 from scipy import interpolate
 from signals import FS, band_limited
 
-from vaultlib import cutoff, gcv
-from vaultlib.gcv import gcv_spline
+from vaultlib.smoothing import cutoff, gcv
+from vaultlib.smoothing.gcv import gcv_spline
 
 
 def test_gcv_spline_reproduces_scipy_and_its_equivalent_cutoff():
@@ -37,5 +37,5 @@ def test_gcv_spline_bad_input():
 
 def test_cutoff_re_exports_gcv():
     """cutoff.gcv_spline and cutoff.GCVSpline are gcv's."""
-    for name in ["GCVSpline", "gcv_spline", "_gcv_lam"]:
+    for name in ["GCVSpline", "gcv_spline"]:
         assert getattr(cutoff, name) is getattr(gcv, name), name

@@ -7,7 +7,7 @@ import pytest
 from test_events import FPS, vault_motion
 
 from vaultlib import film, importers
-from vaultlib.checks import TrialFormatError
+from vaultlib.film.checks import TrialFormatError
 
 FRENCH = ("Poignet", "Coude", "Épaule", "Hanche", "Genou", "Cheville")
 ENGLISH = ("Wrist", "Elbow", "Shoulder", "Hip", "Knee", "Ankle")

@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from vaultlib import implicit, modern
+from vaultlib.optimize import implicit, modern
 
 
 @pytest.fixture(scope="module")

@@ -1,15 +1,17 @@
-"""Tests of vaultlib.objective, vaultlib.penalties, vaultlib.implicit and vaultlib.performance."""
+"""Tests of vaultlib.optimize.objective, vaultlib.optimize.penalties, vaultlib.optimize.implicit
+and vaultlib.optimize.performance."""
 
 import numpy as np
 import pytest
 
-from vaultlib import implicit, kinematics, mechanics, ritz, thesis
-from vaultlib import objective as ob
-from vaultlib import penalties as pen
-from vaultlib import performance as pf
+from vaultlib import kinematics, mechanics, thesis
 from vaultlib.constants import G
+from vaultlib.optimize import implicit, published, ritz
+from vaultlib.optimize import objective as ob
+from vaultlib.optimize import penalties as pen
+from vaultlib.optimize import performance as pf
+from vaultlib.optimize.starts import feasible_start
 from vaultlib.segments import thesis_body
-from vaultlib.starts import feasible_start
 
 BODY = thesis_body()
 T7 = thesis.table("IV.7")["value"]
@@ -23,7 +25,7 @@ def start():
 
 @pytest.fixture(scope="module")
 def matched():
-    return pf.match_table_iv7("physical")
+    return published.match_table_iv7("physical")
 
 
 def test_root_forces_equal_sympy_inverse_dynamics():

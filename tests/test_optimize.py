@@ -1,16 +1,16 @@
-"""Tests of vaultlib.starts, vaultlib.optimize and vaultlib.modern."""
+"""Tests of vaultlib.optimize.starts, vaultlib.optimize and vaultlib.optimize.modern."""
 
 import dataclasses
 
 import numpy as np
 import pytest
 
-from vaultlib import implicit, ritz, thesis
-from vaultlib import objective as ob
-from vaultlib.implicit import ProblemBounds
-from vaultlib.modern import fd_gradient, solve_modern
-from vaultlib.optimize import reproduce_thesis
-from vaultlib.starts import Scaling, StartPoint, feasible_start, project
+from vaultlib import thesis
+from vaultlib.optimize import implicit, reproduce_thesis, ritz
+from vaultlib.optimize import objective as ob
+from vaultlib.optimize.implicit import ProblemBounds
+from vaultlib.optimize.modern import fd_gradient, solve_modern
+from vaultlib.optimize.starts import Scaling, StartPoint, feasible_start, project
 
 BOUNDS = ProblemBounds.thesis()
 

@@ -1,5 +1,5 @@
 """Free-flight physics (vaultlib.postflight) and the thesis's sequential method
-(vaultlib.postflight_sequential): conservation laws, limits, bounds and bad input."""
+(vaultlib.postflight.sequential): conservation laws, limits, bounds and bad input."""
 
 import functools
 
@@ -8,7 +8,6 @@ import pytest
 from signals import LAND, OPEN, TUCK
 
 from vaultlib import postflight as pf
-from vaultlib import postflight_sequential as ps
 from vaultlib import thesis
 from vaultlib.constants import G
 from vaultlib.film import Trial
@@ -18,6 +17,7 @@ from vaultlib.kinematics import (
     moment_of_inertia,
     q_to_joints,
 )
+from vaultlib.postflight import sequential as ps
 from vaultlib.segments import thesis_body
 
 BODY = thesis_body()
@@ -168,7 +168,7 @@ def test_sequential_is_deterministic(optimum_flight, reference, sequential):
 
 
 def test_flight_report_compares_methods(sequential):
-    rep = ps.flight_report(sequential, ps.replay_exact(sequential, BODY, n_points=101), BODY)
+    rep = pf.flight_report(sequential, pf.replay_exact(sequential, BODY, n_points=101), BODY)
     assert rep["landing_cm_height_thesis"] == pytest.approx(Y_LAND)
     assert rep["H_max_exact"] - rep["H_min_exact"] < 1e-8 * abs(rep["H_target"])
     assert rep["max_cm_error_exact"] < 1e-9
@@ -181,7 +181,7 @@ def test_derived_bounds_from_trials(reference):
     trials = [Trial(f"t{i}", reference.t, joints + i * 0.1, np.arange(n),
                     {"hand_contact": 0, "takeoff": 0, "landing": n - 1}, 100.0)
               for i in range(2)]  # fmt: skip
-    lo, hi = ps.derived_bounds(trials)
+    lo, hi = pf.derived_bounds(trials)
     assert lo.shape == hi.shape == (2, 7) and np.all(lo <= hi)
     assert lo[0, 0] == pytest.approx(reference.q[:, 0].min() + 0.05)  # mean of the two minima
     np.testing.assert_allclose(hi[0, 2:], reference.q[:, 2:].max(0), atol=1e-9)
@@ -230,9 +230,9 @@ def test_exact_flight_bad_input():
         pf.rotation_needed(0.0, 0.9, -90.0)
 
 
-def test_sequential_re_exports_the_report():
-    """Notebooks call ps.replay_exact and ps.flight_report: postflight_report's functions."""
-    from vaultlib import postflight_report
+def test_package_exports_the_report():
+    """Chapter 5 calls pf.replay_exact and pf.flight_report: the report module's functions."""
+    from vaultlib.postflight import report as postflight_report
 
     for name in ["replay_exact", "flight_report", "derived_bounds"]:
-        assert getattr(ps, name) is getattr(postflight_report, name), name
+        assert getattr(pf, name) is getattr(postflight_report, name), name

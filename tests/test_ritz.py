@@ -1,4 +1,5 @@
-"""Tests of vaultlib.ritz: polynomial trajectories, least-squares fits and Gauss-Legendre rules."""
+"""Tests of vaultlib.optimize.ritz: polynomial trajectories, least-squares fits and Gauss-Legendre
+rules."""
 
 from __future__ import annotations
 
@@ -7,7 +8,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from vaultlib import ritz
+from vaultlib.optimize import ritz
 
 # Coefficient scales like Table IV.5's (a0 ~ 1 ... a5 ~ 1e4): exercises the conditioning.
 SCALE = np.array([1.0, 5.0, 1e2, 1e3, 1e4, 3e4])

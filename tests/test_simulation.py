@@ -1,4 +1,5 @@
-"""Chapter 5's logic (vaultlib.simulation): the tuck from a trial, the tuck depth for a given
+"""Chapter 5's logic (vaultlib.postflight.simulation): the tuck from a trial, the tuck depth for a
+given
 number of turns, the push-off observation table, and the animation frames."""
 
 import numpy as np
@@ -7,9 +8,9 @@ import pytest
 from signals import LAND, OPEN, TUCK
 
 from vaultlib import postflight as pf
-from vaultlib import simulation as sim
 from vaultlib import thesis
 from vaultlib.kinematics import angular_momentum, center_of_mass, q_to_joints
+from vaultlib.postflight import simulation as sim
 from vaultlib.segments import thesis_body
 
 BODY = thesis_body()

@@ -5,7 +5,6 @@ import pytest
 from scipy import signal
 from signals import band_limited
 
-from vaultlib import cutoff as cutoff_module
 from vaultlib.smoothing import (
     butterworth,
     butterworth_sos,
@@ -15,6 +14,7 @@ from vaultlib.smoothing import (
     spline_derivative,
     winter_correction,
 )
+from vaultlib.smoothing import cutoff as cutoff_module
 
 FS = 100.0  # Hz, the thesis's film rate
 

@@ -1,13 +1,13 @@
-"""Tests of vaultlib.starts.spread_complex (the other starts are tested in test_optimize.py)."""
+"""Tests of vaultlib.optimize.starts.spread_complex (the other starts are tested in
+test_optimize.py)."""
 
 import numpy as np
 import pytest
 
-from vaultlib import implicit, ritz
 from vaultlib.complex import minimize_complex
-from vaultlib.implicit import ProblemBounds
-from vaultlib.optimize import scaled_problem
-from vaultlib.starts import Scaling, feasible_start, spread_complex
+from vaultlib.optimize import implicit, ritz, scaled_problem
+from vaultlib.optimize.implicit import ProblemBounds
+from vaultlib.optimize.starts import Scaling, feasible_start, spread_complex
 
 BOUNDS = ProblemBounds.thesis()
 K = 2 * ritz.N_VARS  # the Complex's k = 2n = 86

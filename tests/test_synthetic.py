@@ -11,11 +11,11 @@ from vaultlib import kinematics as kin
 from vaultlib.constants import G
 from vaultlib.segments import thesis_body
 from vaultlib.synthetic import TRIALS, build_truth, load_truth, targets, write_trial
-from vaultlib.synthetic_check import achieved, reaction_force, sign_change_report, table_iv1_check
-from vaultlib.synthetic_contact import solve_contact
-from vaultlib.synthetic_flight import JointPlan, flight, rate_fade, smoothstep
-from vaultlib.synthetic_model import centroidal, chain_constants, complex_step_jacobian
-from vaultlib.synthetic_noise import (
+from vaultlib.synthetic.check import achieved, reaction_force, sign_change_report, table_iv1_check
+from vaultlib.synthetic.contact import solve_contact
+from vaultlib.synthetic.flight import JointPlan, flight, rate_fade, smoothstep
+from vaultlib.synthetic.model import centroidal, chain_constants, complex_step_jacobian
+from vaultlib.synthetic.noise import (
     PRECISION_M,
     TOTAL_M,
     digitize,

@@ -1,12 +1,13 @@
-"""Tests of vaultlib.truth_error: RMS error against the noise-free truth, the oracle cut-off."""
+"""Tests of vaultlib.smoothing.truth: RMS error against the noise-free truth, the oracle cut-off."""
 
 import numpy as np
 import pytest
 from signals import band_limited
 
-from vaultlib import smoothing, truth_error
+from vaultlib import smoothing
 from vaultlib.smoothing import central_difference
-from vaultlib.truth_error import error_against_truth, oracle_cutoff
+from vaultlib.smoothing import truth as truth_error
+from vaultlib.smoothing.truth import error_against_truth, oracle_cutoff
 
 FS = 100.0  # Hz, the thesis's film rate
 

@@ -14,8 +14,9 @@ import warnings
 from pathlib import Path
 
 from vaultlib import __version__, film, importers
-from vaultlib.checks import EVENT_NAMES, TrialFormatError
 from vaultlib.constants import HORSE_HEIGHT
+from vaultlib.film.checks import EVENT_NAMES, TrialFormatError
+from vaultlib.importers.formats import DLC_PCUTOFF
 
 REPO = Path(__file__).resolve().parent.parent
 RUNNER = subprocess.run  # replaced in tests: book never builds there
@@ -129,7 +130,7 @@ def parser() -> argparse.ArgumentParser:
     imp.add_argument(
         "--likelihood",
         type=float,
-        default=importers.fmt.DLC_PCUTOFF,
+        default=DLC_PCUTOFF,
         help="DeepLabCut likelihood threshold",
     )
     imp.add_argument("--camera", type=int, default=1, help="DLTdv camera number")
@@ -197,7 +198,7 @@ def _plot(trial, path: Path) -> None:
     import matplotlib
 
     matplotlib.use("Agg")
-    from vaultlib import events
+    from vaultlib.importers import events
 
     body = film.body_for(trial)
     found = events.suggest_events(trial.time, trial.joints, fps=trial.fps, body=body)

@@ -22,7 +22,7 @@ import numpy as np
 from vaultlib.segments import BodyModel
 
 
-def _as_2d(a, width: int, name: str) -> tuple[np.ndarray, bool]:
+def as_2d(a, width: int, name: str) -> tuple[np.ndarray, bool]:
     a = np.asarray(a, dtype=float)
     single = a.ndim == 1
     a = np.atleast_2d(a)
@@ -33,7 +33,7 @@ def _as_2d(a, width: int, name: str) -> tuple[np.ndarray, bool]:
 
 def segment_angles(q) -> np.ndarray:
     """Absolute segment angles theta_i (rad, clockwise from -x), shape (n, 5)."""
-    q, single = _as_2d(q, 7, "q")
+    q, single = as_2d(q, 7, "q")
     theta = q[:, 2:3] - np.concatenate([np.zeros((len(q), 1)), np.cumsum(q[:, 3:7], axis=1)], 1)
     return theta[0] if single else theta
 
@@ -73,7 +73,7 @@ def _directions(theta: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 
 def q_to_joints(q, body: BodyModel) -> np.ndarray:
     """Joint positions (m) from generalized coordinates, shape (n, 6, 2)."""
-    q, single = _as_2d(q, 7, "q")
+    q, single = as_2d(q, 7, "q")
     e, _ = _directions(segment_angles(q))
     steps = body.length[None, :, None] * e
     joints = q[:, None, :2] + np.concatenate([np.zeros((len(q), 1, 2)), np.cumsum(steps, 1)], 1)
@@ -82,7 +82,7 @@ def q_to_joints(q, body: BodyModel) -> np.ndarray:
 
 def segment_com(q, body: BodyModel) -> np.ndarray:
     """Segment centre-of-mass positions (m), shape (n, 5, 2) (eq 9 corrected)."""
-    q, single = _as_2d(q, 7, "q")
+    q, single = as_2d(q, 7, "q")
     e, _ = _directions(segment_angles(q))
     joints = q_to_joints(q, body)
     com = joints[:, :5] + body.com[None, :, None] * e
@@ -91,8 +91,8 @@ def segment_com(q, body: BodyModel) -> np.ndarray:
 
 def segment_com_velocity(q, qdot, body: BodyModel) -> np.ndarray:
     """Segment centre-of-mass velocities (m/s), shape (n, 5, 2)."""
-    q, single = _as_2d(q, 7, "q")
-    qdot, _ = _as_2d(qdot, 7, "qdot")
+    q, single = as_2d(q, 7, "q")
+    qdot, _ = as_2d(qdot, 7, "qdot")
     theta = segment_angles(q)
     thetadot = segment_angles(qdot)  # the chain rule is linear: same map on rates
     _, de = _directions(theta)
@@ -134,8 +134,8 @@ def angular_momentum(q, qdot, body: BodyModel, *, about=None) -> np.ndarray:
 
     with v_P the velocity of the CM when P is the CM, and zero for a fixed point P.
     """
-    q, single = _as_2d(q, 7, "q")
-    qdot, _ = _as_2d(qdot, 7, "qdot")
+    q, single = as_2d(q, 7, "q")
+    qdot, _ = as_2d(qdot, 7, "qdot")
     r = segment_com(q, body)
     v = segment_com_velocity(q, qdot, body)
     if about is None:
@@ -150,7 +150,7 @@ def angular_momentum(q, qdot, body: BodyModel, *, about=None) -> np.ndarray:
 
 def moment_of_inertia(q, body: BodyModel) -> np.ndarray:
     """Whole-body moment of inertia about the centre of mass (kg m^2), shape (n,)."""
-    q, single = _as_2d(q, 7, "q")
+    q, single = as_2d(q, 7, "q")
     r = segment_com(q, body) - center_of_mass(q, body)[:, None, :]
     i = (r**2).sum(-1) @ body.mass + body.inertia.sum()
     return i[0] if single else i
@@ -162,7 +162,7 @@ def hand_cm_angle(q, body: BodyModel) -> np.ndarray:
     Measured from the negative-x horizontal (the side the gymnast comes from), as Dillman et
     al. and the thesis describe it (REPRODUCTION-NOTES §8): atan2(y_cm - y_w, -(x_cm - x_w)).
     """
-    q, single = _as_2d(q, 7, "q")
+    q, single = as_2d(q, 7, "q")
     d = center_of_mass(q, body) - q[:, :2]
     a = np.arctan2(d[:, 1], -d[:, 0])
     return a[0] if single else a

@@ -34,7 +34,7 @@ import numpy as np
 import sympy as sp
 
 from vaultlib.constants import G
-from vaultlib.kinematics import _as_2d  # shared (n, width) or (width,) input check
+from vaultlib.kinematics import as_2d  # shared (n, width) or (width,) input check
 from vaultlib.lagrangian import (
     N_Q,
     N_SEG,
@@ -111,7 +111,7 @@ def mass_matrix(q, body: BodyModel) -> np.ndarray:
         Generalized coordinates (m, rad); time along axis 0.
     body : BodyModel
     """
-    q, single = _as_2d(q, N_Q, "q")
+    q, single = as_2d(q, N_Q, "q")
     f_mass, _, _ = _numeric()
     upper = _stack(f_mass(*q.T, *parameter_values(body, G)), len(q))
     out = np.empty((len(q), N_Q, N_Q))
@@ -123,8 +123,8 @@ def mass_matrix(q, body: BodyModel) -> np.ndarray:
 
 def bias_forces(q, qdot, body: BodyModel, *, g: float = G) -> np.ndarray:
     """Velocity and gravity terms C(q, qdot) + G(q) of the inverse dynamics, shape (n, 7)."""
-    q, single = _as_2d(q, N_Q, "q")
-    qdot, _ = _as_2d(qdot, N_Q, "qdot")
+    q, single = as_2d(q, N_Q, "q")
+    qdot, _ = as_2d(qdot, N_Q, "qdot")
     _check_same(len(q), qdot=qdot)
     _, f_bias, _ = _numeric()
     out = _stack(f_bias(*q.T, *qdot.T, *parameter_values(body, g)), len(q))
@@ -154,9 +154,9 @@ def inverse_dynamics(q, qdot, qddot, body: BodyModel, *, g: float = G) -> np.nda
     .. math:: Q_i = \\frac{d}{dt}\\frac{\\partial L}{\\partial \\dot x_i}
               - \\frac{\\partial L}{\\partial x_i}, \\quad L = T - V
     """
-    q, single = _as_2d(q, N_Q, "q")
-    qdot, _ = _as_2d(qdot, N_Q, "qdot")
-    qddot, _ = _as_2d(qddot, N_Q, "qddot")
+    q, single = as_2d(q, N_Q, "q")
+    qdot, _ = as_2d(qdot, N_Q, "qdot")
+    qddot, _ = as_2d(qddot, N_Q, "qddot")
     _check_same(len(q), qdot=qdot, qddot=qddot)
     out = np.einsum("nij,nj->ni", mass_matrix(q, body), qddot) + bias_forces(q, qdot, body, g=g)
     return out[0] if single else out
@@ -167,8 +167,8 @@ def forward_dynamics(q, qdot, forces, body: BodyModel, *, g: float = G) -> np.nd
 
     ``forces`` is Q with the shape and signs of :func:`inverse_dynamics`' result.
     """
-    q, single = _as_2d(q, N_Q, "q")
-    forces, _ = _as_2d(forces, N_Q, "forces")
+    q, single = as_2d(q, N_Q, "q")
+    forces, _ = as_2d(forces, N_Q, "forces")
     _check_same(len(q), forces=forces)
     rhs = forces - bias_forces(q, qdot, body, g=g).reshape(len(q), N_Q)
     out = np.linalg.solve(mass_matrix(q, body).reshape(len(q), N_Q, N_Q), rhs[..., None])[..., 0]
@@ -177,8 +177,8 @@ def forward_dynamics(q, qdot, forces, body: BodyModel, *, g: float = G) -> np.nd
 
 def energy(q, qdot, body: BodyModel, *, g: float = G) -> tuple[np.ndarray, np.ndarray]:
     """Kinetic and potential energy (J), each shape (n,); V = 0 at y = 0 (eqs 10-12)."""
-    q, single = _as_2d(q, N_Q, "q")
-    qdot, _ = _as_2d(qdot, N_Q, "qdot")
+    q, single = as_2d(q, N_Q, "q")
+    qdot, _ = as_2d(qdot, N_Q, "qdot")
     _check_same(len(q), qdot=qdot)
     _, _, f_energy = _numeric()
     kin, pot = _stack(f_energy(*q.T, *qdot.T, *parameter_values(body, g)), len(q)).T

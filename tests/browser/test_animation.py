@@ -1,7 +1,8 @@
 """The chapter 5 animation plays in the static book: press play and the frame changes.
 
 The animation is matplotlib's ``to_jshtml`` output, made offline by
-:func:`vaultlib.animation.animation_html`: its play button calls ``anim<uid>.play_animation()``,
+:func:`vaultlib.views.animation.animation_html`: its play button calls
+``anim<uid>.play_animation()``,
 its frame is an ``img`` whose ``src`` is swapped, and its slider an ``input[type=range]``.
 """
 

@@ -13,9 +13,10 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from vaultlib import explore, film
+from vaultlib import film
 from vaultlib.kinematics import q_to_joints
 from vaultlib.segments import THESIS_LENGTHS, thesis_body
+from vaultlib.views import explore
 
 ROOT_ID = re.compile(r'id="(vaultbook-explorer-[A-Za-z0-9_-]+?)"[^>]*class="vaultbook-explorer"')
 

@@ -1,0 +1,301 @@
+"""Readers for the exports of common digitizing tools: point trajectories, before calibration.
+
+Each reader returns :class:`Tracks`: the tool's point names, their x, y per row in the file's
+units (NaN where a point is missing), the frame numbers or times of the rows, and what the
+file itself says about units and axes. Mapping to the six joints, calibration to metres, gap
+handling and events are done by :func:`vaultlib.importers.import_trial`.
+
+Layouts read (as documented by each tool; see ``book/own-film.md``):
+
+Kinovea's two layouts are read by :mod:`vaultlib.importers.kinovea`:
+
+* **Kinovea**, current CSV export (``ExporterCSV``): one header row ``"Time",
+  "<object>/<point>/X", "<object>/<point>/Y", ...``, every field quoted, ``,`` (or the locale's
+  list separator, e.g. ``;``) between fields, the locale's decimal separator (``"1,5"``), empty
+  cells where a point has no position; the time is in s, ms or frames.
+* **Kinovea**, text export of the 0.8/0.9 "Export to spreadsheet" menu (Gnuplot ``.txt``):
+  ``#Kinovea Trajectory data export``, ``#T X Y``, then one block a track (``# name`` line,
+  rows ``time x y``, blank line between blocks); the time may be a timecode ``h:mm:ss:cc``.
+* **Tracker** (Open Source Physics) data export: optional ``#multi:`` line, a row of track
+  names (each above its first column), a row ``t, x, y, ...``; any delimiter.
+* **DLTdv** ``*xypts.csv``: ``pt1_cam1_X, pt1_cam1_Y, ...``, one row a frame, ``NaN`` missing.
+* **DeepLabCut** CSV: header rows ``scorer``, (``individuals``,) ``bodyparts``, ``coords``
+  with ``x, y, likelihood`` per body part; pixels, y down.
+"""
+
+from __future__ import annotations
+
+import csv
+import io
+import re
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from vaultlib.film.checks import TrialFormatError
+
+FORMATS = ("kinovea", "tracker", "dltdv", "deeplabcut")
+DLC_PCUTOFF = 0.6  # DeepLabCut's default p-cutoff (config.yaml "pcutoff")
+_MISSING = ("", "nan", "NaN", "NAN", "NA", "na", "-")
+_DELIMITERS = (",", ";", "\t")
+
+
+@dataclass(frozen=True, eq=False)
+class Tracks:
+    """Point trajectories as a tool exported them.
+
+    Attributes
+    ----------
+    names : tuple of str
+        The tool's point names, p of them.
+    xy : ndarray, shape (n, p, 2)
+        x, y of each point in the file's units; NaN where missing.
+    frames : ndarray of int, shape (n,), or None
+        Frame numbers of the rows, when the file gives them (else None).
+    time : ndarray, shape (n,), or None
+        Time of the rows (s), when the file gives it.
+    units : str or None
+        Units the file states (``"pixel"`` for image coordinates), or None when it is silent.
+    y_down : bool or None
+        True when the format's y axis points down (image rows), None when the file does not say.
+    tool : str
+        One of :data:`FORMATS`.
+    source : str
+        The file read.
+    low_confidence : dict
+        Point name -> frame numbers (or row indices) blanked for a low likelihood (DeepLabCut).
+    """
+
+    names: tuple
+    xy: np.ndarray
+    frames: np.ndarray | None
+    time: np.ndarray | None
+    units: str | None
+    y_down: bool | None
+    tool: str
+    source: str
+    low_confidence: dict = field(default_factory=dict)
+
+
+def number(cell: str, *, source: str, where: str) -> float:
+    """A numeric cell: decimal point or comma, scientific notation; NaN for an empty cell."""
+    text = cell.strip().strip('"').strip()
+    if text in _MISSING:
+        return np.nan
+    if "," in text:
+        if "." in text:
+            raise TrialFormatError(
+                f"{source}: {where}: {cell!r} has both ',' and '.'; thousands separators are "
+                "not read: export the numbers without them"
+            )
+        text = text.replace(",", ".")
+    try:
+        return float(text)
+    except ValueError:
+        raise TrialFormatError(f"{source}: {where}: {cell!r} is not a number") from None
+
+
+def read_text(path) -> tuple[str, str]:
+    """(text, source) of a file; FileNotFoundError or TrialFormatError if missing or empty."""
+    path = Path(path)
+    if not path.is_file():
+        raise FileNotFoundError(f"export file not found: {path}")
+    raw = path.read_bytes()
+    try:
+        text = raw.decode("utf-8-sig")
+    except UnicodeDecodeError:
+        text = raw.decode("latin-1")  # Kinovea 0.8 wrote ISO-8859-1
+    if not text.strip():
+        raise TrialFormatError(f"{path}: the file is empty")
+    return text, str(path)
+
+
+def split(line: str, delimiter: str | None) -> list[str]:
+    """Cells of one line (quotes honoured); ``None`` splits on runs of whitespace."""
+    if delimiter is None:
+        return line.split()
+    return next(csv.reader([line], delimiter=delimiter))
+
+
+def sniff(line: str, candidates=_DELIMITERS) -> str | None:
+    """The delimiter among ``candidates`` that splits ``line`` into most cells (None: spaces)."""
+    best, count = None, len(line.split())
+    for d in candidates:
+        n = len(split(line, d))
+        if n > 1 and n >= count and (best is None or n > count):
+            best, count = d, n
+    return best
+
+
+def detect(path) -> str:
+    """The tool that wrote ``path``, from its first lines (one of :data:`FORMATS`)."""
+    text, source = read_text(path)
+    lines = [ln for ln in text.splitlines() if ln.strip()][:4]
+    first = lines[0].strip()
+    if first.startswith("#Kinovea"):
+        return "kinovea"
+    if first.lower().startswith("#multi"):
+        return "tracker"
+    cells = [c.strip() for c in split(first, sniff(first))]
+    if cells and cells[0].lower() == "time" and any(re.search(r"/[XY]$", c) for c in cells):
+        return "kinovea"
+    if cells and all(re.fullmatch(r"pt\d+_cam\d+_[XY]", c) for c in cells):
+        return "dltdv"
+    if cells and cells[0].lower() == "scorer":
+        return "deeplabcut"
+    for ln in lines[1:3]:
+        c = [x.strip().lower() for x in split(ln, sniff(ln, _DELIMITERS))]
+        if c and c[0] == "t" and "x" in c:
+            return "tracker"
+    raise TrialFormatError(
+        f"{source}: cannot tell which tool wrote this file (first line {first[:60]!r}); pass "
+        f"format= one of {FORMATS}"
+    )
+
+
+def read_tracker(path) -> Tracks:
+    """Tracker (OSP) data export: ``#multi:``, track names, ``t x y ...`` header, data."""
+    text, source = read_text(path)
+    lines = text.splitlines()
+    head = next((i for i, ln in enumerate(lines) if _is_tracker_header(ln)), None)
+    if head is None:
+        raise TrialFormatError(f"{source}: no header row starting with 't' (t, x, y, ...)")
+    delimiter = sniff(lines[head], (",", ";", "\t"))
+    header = [c.strip() for c in split(lines[head], delimiter)]
+    above = lines[head - 1] if head > 0 else ""
+    if above.strip().lower().startswith("#multi") or not above.strip():
+        raise TrialFormatError(f"{source}: line {head}: expected the row of track names")
+    labels = [c.strip() for c in split(above, delimiter)]
+    if len([c for c in labels if c]) == 1 and not labels[0].lower().startswith("#"):
+        labels = [c for c in labels if c] * len(header)  # one track: its name above the table
+    labels += [""] * (len(header) - len(labels))
+    owner, current = [], ""
+    for c in labels[: len(header)]:
+        current = c or current
+        owner.append(current)
+    names, cols = [], {}
+    for k, h in enumerate(header):
+        if h.lower() in ("x", "y"):
+            if not owner[k]:
+                raise TrialFormatError(f"{source}: line {head}: column {k + 1} has no track name")
+            if owner[k] not in cols:
+                names.append(owner[k])
+                cols[owner[k]] = [None, None]
+            a = "xy".index(h.lower())
+            if cols[owner[k]][a] is not None:
+                raise TrialFormatError(f"{source}: track {owner[k]!r} has two {h!r} columns")
+            cols[owner[k]][a] = k
+    if not names or any(None in v for v in cols.values()):
+        raise TrialFormatError(f"{source}: line {head + 1}: every track needs an x and a y column")
+    data = [(i + 1, ln) for i, ln in enumerate(lines) if i > head and ln.strip()]
+    if not data:
+        raise TrialFormatError(f"{source}: a header and no data rows")
+    t = np.empty(len(data))
+    xy = np.empty((len(data), len(names), 2))
+    for r, (line_no, line) in enumerate(data):
+        cells = split(line, delimiter)
+        cells += [""] * (len(header) - len(cells))
+        t[r] = number(cells[0], source=source, where=f"line {line_no}, column 't'")
+        for p, name in enumerate(names):
+            for a in range(2):
+                k = cols[name][a]
+                xy[r, p, a] = number(
+                    cells[k], source=source, where=f"line {line_no}, {name} {'xy'[a]}"
+                )
+    if np.isnan(t).any():
+        raise TrialFormatError(f"{source}: line {data[int(np.argmax(np.isnan(t)))][0]}: empty t")
+    return Tracks(tuple(names), xy, None, t, None, None, "tracker", source)
+
+
+def _is_tracker_header(line: str) -> bool:
+    cells = [c.strip().lower() for c in split(line, sniff(line, (",", ";", "\t")))]
+    return len(cells) >= 3 and cells[0] == "t" and "x" in cells and "y" in cells
+
+
+def read_dltdv(path, *, camera: int = 1) -> Tracks:
+    """DLTdv ``xypts.csv``: ``ptN_camC_X, ptN_camC_Y`` columns, frame = row number (from 1)."""
+    text, source = read_text(path)
+    lines = [ln for ln in text.splitlines() if ln.strip()]
+    header = [c.strip() for c in split(lines[0], ",")]
+    found = {}
+    for k, h in enumerate(header):
+        m = re.fullmatch(r"pt(\d+)_cam(\d+)_([XY])", h)
+        if not m:
+            raise TrialFormatError(f"{source}: line 1: column {h!r} is not 'ptN_camC_X' or '_Y'")
+        if int(m.group(2)) == camera:
+            found.setdefault(int(m.group(1)), [None, None])["XY".index(m.group(3))] = k
+    if not found:
+        cams = sorted({re.fullmatch(r"pt\d+_cam(\d+)_[XY]", h).group(1) for h in header})
+        raise TrialFormatError(f"{source}: no columns of camera {camera}; cameras: {cams}")
+    order = sorted(found)
+    xy = np.empty((len(lines) - 1, len(order), 2))
+    for r, line in enumerate(lines[1:]):
+        cells = split(line, ",")
+        if len(cells) != len(header):
+            raise TrialFormatError(
+                f"{source}: line {r + 2} has {len(cells)} cells, not {len(header)}"
+            )
+        for p, pt in enumerate(order):
+            for a in range(2):
+                k = found[pt][a]
+                xy[r, p, a] = number(cells[k], source=source, where=f"line {r + 2}, {header[k]!r}")
+    names = tuple(f"pt{pt}" for pt in order)
+    frames = np.arange(1, len(xy) + 1, dtype=np.int64)
+    return Tracks(names, xy, frames, None, "pixel", None, "dltdv", source)
+
+
+def read_deeplabcut(path, *, likelihood: float = DLC_PCUTOFF) -> Tracks:
+    """DeepLabCut CSV; points whose likelihood is below ``likelihood`` become gaps."""
+    if not 0.0 <= likelihood <= 1.0:
+        raise ValueError(f"likelihood must be in [0, 1], got {likelihood!r}")
+    text, source = read_text(path)
+    rows = list(csv.reader(io.StringIO(text)))
+    rows = [r for r in rows if any(c.strip() for c in r)]
+    labels = [r[0].strip().lower() for r in rows[:4]]
+    if labels[:1] != ["scorer"] or "coords" not in labels:
+        raise TrialFormatError(f"{source}: expected header rows scorer, bodyparts, coords")
+    n_head = labels.index("coords") + 1
+    parts = rows[labels.index("bodyparts")]
+    individuals = rows[labels.index("individuals")] if "individuals" in labels else None
+    coords = [c.strip() for c in rows[n_head - 1]]
+    cols: dict[str, dict[str, int]] = {}
+    names: list[str] = []
+    multi = individuals is not None and len({c for c in individuals[1:]}) > 1
+    for k in range(1, len(coords)):
+        name = parts[k].strip()
+        if multi:
+            name = f"{individuals[k].strip()}/{name}"
+        if name not in cols:
+            names.append(name)
+            cols[name] = {}
+        cols[name][coords[k]] = k
+    for name in names:
+        if set(cols[name]) != {"x", "y", "likelihood"}:
+            raise TrialFormatError(f"{source}: body part {name!r} needs x, y and likelihood")
+    data = rows[n_head:]
+    if not data:
+        raise TrialFormatError(f"{source}: header rows and no data rows")
+    index = [r[0].strip() for r in data]
+    frames = (
+        np.array([int(i) for i in index], dtype=np.int64)
+        if all(re.fullmatch(r"\d+", i) for i in index)
+        else np.arange(len(data), dtype=np.int64)
+    )
+    xy = np.empty((len(data), len(names), 2))
+    low: dict[str, list[int]] = {}
+    for r, row in enumerate(data):
+        line = r + n_head + 1
+        if len(row) != len(coords):
+            raise TrialFormatError(
+                f"{source}: data row {line} has {len(row)} cells, not {len(coords)}"
+            )
+        for p, name in enumerate(names):
+            c = cols[name]
+            x, y, lk = (number(row[c[k]], source=source, where=f"row {line}, {name} {k}")
+                        for k in ("x", "y", "likelihood"))  # fmt: skip
+            if not lk >= likelihood:
+                x = y = np.nan
+                low.setdefault(name, []).append(int(frames[r]))
+            xy[r, p] = x, y
+    return Tracks(tuple(names), xy, frames, None, "pixel", True, "deeplabcut", source, low)

@@ -1,0 +1,318 @@
+"""Import a digitizing tool's export as a :class:`vaultlib.film.Trial` (the public format).
+
+``import_trial(path, ...)`` reads a Kinovea, Tracker, DLTdv or DeepLabCut export
+(:mod:`vaultlib.importers.formats`), maps the tool's point names to the six joints, converts to
+metres with the units, scale and origin given, reports gaps (or fills them when asked), takes
+the events given or suggests them (:func:`vaultlib.importers.events.suggest_events`), and runs the
+same
+checks as :func:`vaultlib.film.load_trial`. Nothing is guessed: a file that does not state its
+units needs ``units=``, pixels need ``scale=``, a joint that no point name matches needs
+``joints=``. Write the result with :func:`vaultlib.film.save_trial`.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from vaultlib import film
+from vaultlib.film import checks
+from vaultlib.film.checks import EVENT_NAMES, FORMAT, FROM_FILM, UNITS, TrialFormatError
+from vaultlib.film.csv_table import interpolate_gaps
+from vaultlib.importers import events as events_mod
+from vaultlib.importers import formats as fmt
+from vaultlib.importers import kinovea
+from vaultlib.importers.mapping import resolve_mapping, suggest_mapping
+from vaultlib.segments import JOINT_NAMES, body_model
+
+__all__ = ["import_trial", "suggest_mapping", "scale_from_length", "read_tracks", "FORMATS"]
+FORMATS = fmt.FORMATS
+
+
+def scale_from_length(p1, p2, length_m: float) -> float:
+    """Metres per pixel from two image points a known distance apart (e.g. a calibration rod).
+
+    Parameters
+    ----------
+    p1, p2 : array_like, shape (2,)
+        The two points (pixels), in the plane of the vault.
+    length_m : float
+        Their real distance (m).
+
+    Examples
+    --------
+    >>> scale_from_length((100, 500), (100, 250), 1.0)
+    0.004
+    """
+    d = float(np.hypot(*(np.asarray(p2, float) - np.asarray(p1, float))))
+    if not np.isfinite(d) or d <= 0:
+        raise ValueError(f"scale_from_length: the two points must differ, got {p1} and {p2}")
+    if not length_m > 0:
+        raise ValueError(f"scale_from_length: length_m must be positive, got {length_m!r}")
+    return float(length_m) / d
+
+
+def read_tracks(path, *, format: str = "auto", **options) -> fmt.Tracks:
+    """The raw point trajectories of an export (:class:`vaultlib.importers.formats.Tracks`)."""
+    tool = fmt.detect(path) if format == "auto" else format
+    if tool not in FORMATS:
+        raise ValueError(f"format must be 'auto' or one of {FORMATS}, got {format!r}")
+    readers = {
+        "kinovea": (kinovea.read_kinovea, ("time_unit", "fps")),
+        "tracker": (fmt.read_tracker, ()),
+        "dltdv": (fmt.read_dltdv, ("camera",)),
+        "deeplabcut": (fmt.read_deeplabcut, ("likelihood",)),
+    }
+    reader, keys = readers[tool]
+    return reader(path, **{k: options[k] for k in keys if options.get(k) is not None})
+
+
+def _frames(tracks: fmt.Tracks, fps: float) -> np.ndarray:
+    if tracks.frames is not None:
+        return tracks.frames
+    frames = np.round(tracks.time * fps).astype(np.int64)
+    off = np.flatnonzero(np.abs(tracks.time * fps - frames) > 0.25)
+    if off.size:
+        raise TrialFormatError(
+            f"{tracks.source}: row {off[0] + 1}: time {tracks.time[off[0]]:g} s is not on the "
+            f"frame grid of fps = {fps:g}; check fps or the time unit"
+        )
+    return frames
+
+
+def _regular(tracks: fmt.Tracks, frames: np.ndarray, xy: np.ndarray):
+    """Consecutive frames first..last, missing frames as NaN rows."""
+    step = np.diff(frames)
+    if (step <= 0).any():
+        i = int(np.flatnonzero(step <= 0)[0]) + 1
+        raise TrialFormatError(
+            f"{tracks.source}: row {i + 1}: frame {frames[i]} repeats or goes back after frame "
+            f"{frames[i - 1]}; rows are never reordered or dropped"
+        )
+    full = np.arange(frames[0], frames[-1] + 1, dtype=np.int64)
+    out = np.full((len(full), 6, 2), np.nan)
+    out[frames - frames[0]] = xy
+    return full, out
+
+
+def _ranges(frames) -> str:
+    frames = list(frames)
+    parts, start = [], frames[0]
+    for a, b in zip(frames, frames[1:] + [None], strict=True):
+        if b != a + 1:
+            parts.append(f"{start}" if start == a else f"{start}-{a}")
+            start = b
+    return ", ".join(parts)
+
+
+def _gap_report(raw, frames, mapping, tracks) -> list[str]:
+    lines = []
+    for k, joint in enumerate(JOINT_NAMES):
+        gap = np.isnan(raw[:, k]).any(axis=1)
+        if gap.any():
+            low = tracks.low_confidence.get(mapping[joint])
+            why = " (some for a low likelihood)" if low else ""
+            lines.append(f"{joint} ({mapping[joint]!r}): frames {_ranges(frames[gap])}{why}")
+    return lines
+
+
+def import_trial(
+    path,
+    *,
+    format: str = "auto",
+    joints: dict | None = None,
+    fps: float | None = None,
+    units: str | None = None,
+    scale: float | None = None,
+    origin=None,
+    y_down: bool | None = None,
+    events=None,
+    fill_gaps: int | None = None,
+    mass: float | None = None,
+    lengths="from film",
+    horse: dict | None = None,
+    name: str | None = None,
+    time_unit: str | None = None,
+    likelihood: float = fmt.DLC_PCUTOFF,
+    camera: int = 1,
+    min_phase_frames: int = 6,
+    event_options: dict | None = None,
+) -> film.Trial:
+    """Read a digitizing tool's export as a trial in SI units, refusing anything doubtful.
+
+    Parameters
+    ----------
+    path : path-like
+        The export file.
+    format : {"auto", "kinovea", "tracker", "dltdv", "deeplabcut"}, keyword-only
+    joints : dict, keyword-only
+        The tool's point names -> joint names (``{"Main": "wrist", ...}``), or joint -> point
+        name; joints left out are suggested by :func:`suggest_mapping`.
+    fps : float, keyword-only
+        Frame rate (frames/s); required when the file has no time column (DLTdv, DeepLabCut,
+        Kinovea text), else checked against it.
+    units : {"m", "cm", "mm", "pixel"}, keyword-only
+        Unit of the coordinates, required when the file does not state it.
+    scale : float, keyword-only
+        Metres per pixel (see :func:`scale_from_length`), required for pixels.
+    origin : (float, float), keyword-only
+        A point on the floor below the run-up axis, in the file's units; default (0, 0).
+    y_down : bool, keyword-only
+        True for image coordinates whose y grows downwards. Default: what the format says
+        (DeepLabCut: True; Kinovea, Tracker: False); required for DLTdv.
+    events : dict or sequence of 3 ints, keyword-only
+        Frame numbers of hand contact, take-off, landing; None: suggested from the kinematics.
+    fill_gaps : int, keyword-only
+        Fill gaps of up to this many frames by a cubic spline (recorded in
+        ``meta["gaps_filled"]``); default None: any gap is an error listing them all.
+    mass : float, keyword-only
+        The gymnast's mass (kg); needed to assess or save the trial.
+    lengths : "from film" or sequence of 5 floats, keyword-only
+        Segment lengths (m).
+    horse : dict, keyword-only
+        ``{"height_m": .., "end_x_m": ..}`` in the converted axes (m); needed to save.
+    name : str, keyword-only
+        Trial name; default the file name without extension.
+    time_unit, likelihood, camera : keyword-only
+        Kinovea time column unit (``"s"``, ``"ms"``, ``"frames"``; default from the header or
+        the step), DeepLabCut likelihood threshold, DLTdv camera number.
+    min_phase_frames : int, keyword-only
+        As in :func:`vaultlib.film.load_trial`.
+    event_options : dict, keyword-only
+        Options for :func:`vaultlib.importers.events.suggest_events` (``cutoff``,
+        ``speed_threshold``...).
+
+    Returns
+    -------
+    Trial
+        As :func:`vaultlib.film.load_trial` returns it; ``meta["import"]`` records the tool,
+        the file, the mapping and how the events were found.
+
+    Raises
+    ------
+    FileNotFoundError, TrialFormatError, ValueError
+        With a message naming the file and what to pass or fix.
+    """
+    path = Path(path)
+    tracks = read_tracks(path, format=format, time_unit=time_unit, fps=fps,
+                         likelihood=likelihood, camera=camera)  # fmt: skip
+    source = tracks.source
+    mapping = resolve_mapping(tracks.names, joints, source)
+    if fps is None:
+        if tracks.time is None or len(tracks.time) < 2:
+            raise TrialFormatError(
+                f"{source}: the file has no time column: pass fps= (frames/s; command line: --fps)"
+            )
+        fps = 1.0 / float(np.median(np.diff(tracks.time)))
+        fps = round(fps) if abs(fps - round(fps)) < 1e-3 * fps else fps
+    fps = events_mod.check_frame_rate(fps, source=source)
+    units = _units(units, tracks, source)
+    if units == "pixel":
+        if scale is None:
+            raise TrialFormatError(
+                f"{source}: coordinates in pixels need scale= (m per pixel), e.g. from "
+                "scale_from_length(p1, p2, length_m) on a calibration rod or the horse "
+                "(command line: --scale or --scale-from X1,Y1,X2,Y2,METRES)"
+            )
+        s = checks.check_positive_number(scale, source=source, key="scale", unit="m/pixel")
+    elif scale is not None:
+        raise ValueError(f"scale is for pixel coordinates only; units is {units!r}")
+    else:
+        s = UNITS[units]
+    if y_down is None:
+        y_down = tracks.y_down if tracks.y_down is not None else _default_y_down(tracks, source)
+    origin = np.zeros(2) if origin is None else np.asarray(origin, dtype=float).reshape(2)
+    index = [tracks.names.index(mapping[j]) for j in JOINT_NAMES]
+    frames, xy = _regular(tracks, _frames(tracks, fps), tracks.xy[:, index])
+    time = frames / fps
+    raw = xy.reshape(len(frames), 12)
+    report = _gap_report(xy, frames, mapping, tracks)
+    if report and fill_gaps is None:
+        raise TrialFormatError(
+            f"{source}: points missing (not digitized, low likelihood or missing frames):\n  "
+            + "\n  ".join(report)
+            + "\nNothing is guessed: digitize them, or pass fill_gaps=N (command line: "
+            "--fill-gaps N) to interpolate gaps of up to N frames"
+        )
+    gaps = []
+    if report:
+        raw, gaps = interpolate_gaps(raw, frames, time, fill_gaps, source=source, first_line=None)
+    joints_m = (raw.reshape(-1, 6, 2) - origin) * s
+    if y_down:
+        joints_m[..., 1] *= -1.0
+    checks.check_magnitude(joints_m, frames, source=source, units=units)
+    checks.check_segments(joints_m, frames, source=source)
+    body = body_model(mass or 1.0, checks.joint_distances(joints_m).mean(axis=0))
+    how = "given"
+    if events is None:
+        found = events_mod.suggest_events(time, joints_m, fps=fps, body=body,
+                                          **(event_options or {}))  # fmt: skip
+        event_frames = {k: int(frames[found[k]]) for k in EVENT_NAMES}
+        how = "suggested"
+    else:
+        if not isinstance(events, dict):
+            events = list(events)
+            if len(events) != 3:
+                raise ValueError(f"events must be 3 frame numbers {EVENT_NAMES}, got {events!r}")
+            events = dict(zip(EVENT_NAMES, events, strict=True))
+        event_frames = {k: (int(v) if isinstance(v, int | np.integer) else v)
+                        for k, v in events.items()}  # fmt: skip
+    rows = checks.check_events(event_frames, frames, source=source,
+                               min_phase_frames=min_phase_frames)  # fmt: skip
+    events_mod.check_flight(joints_m, rows, fps=fps, body=body, source=source)
+    meta = {
+        "format": FORMAT,
+        "name": name or path.stem,
+        "synthetic": False,
+        "description": f"imported from a {tracks.tool} export ({path.name})",
+        "fps": float(fps),
+        "units": "m",
+        "scale_m_per_unit": None,
+        "origin": [0.0, 0.0],
+        "y_down": False,
+        "segment_lengths_m": lengths if lengths == FROM_FILM else [float(v) for v in lengths],
+        "events": event_frames,
+        "truth": False,
+        "converted_from": {
+            "units": units,
+            "scale_m_per_unit": scale,
+            "origin": origin.tolist(),
+            "y_down": bool(y_down),
+        },  # fmt: skip
+        "import": {"tool": tracks.tool, "file": str(path), "joints": mapping, "events": how},
+    }
+    if mass is not None:
+        meta["subject_mass_kg"] = float(mass)
+    if horse is not None:
+        meta["horse"] = {k: float(v) for k, v in dict(horse).items()}
+    if fill_gaps is not None:
+        meta["gaps_filled"] = gaps
+    return film.Trial(meta["name"], time, joints_m, frames, rows, float(fps), meta)
+
+
+def _units(units, tracks: fmt.Tracks, source: str) -> str:
+    if units is not None and units not in UNITS:
+        raise ValueError(f"units must be one of {tuple(UNITS)}, got {units!r}")
+    if units is not None and tracks.units is not None and units != tracks.units:
+        raise TrialFormatError(
+            f"{source}: the file gives coordinates in {tracks.units!r} but units={units!r} was "
+            "passed; leave units out or fix the export"
+        )
+    units = units or tracks.units
+    if units is None:
+        raise TrialFormatError(
+            f"{source}: the {tracks.tool} export does not say in which unit its coordinates "
+            "are: pass units='m', 'cm', 'mm' or 'pixel' with scale= (command line: --units, "
+            "--scale); nothing is guessed"
+        )
+    return units
+
+
+def _default_y_down(tracks: fmt.Tracks, source: str) -> bool:
+    if tracks.tool == "dltdv":
+        raise TrialFormatError(
+            f"{source}: DLTdv versions differ on the image origin: pass y_down=True if y grows "
+            "downwards (origin top-left, DLTdv8) or y_down=False (origin bottom-left, DLTdv5)"
+        )
+    return False  # Kinovea and Tracker coordinate systems have y up

@@ -1,0 +1,27 @@
+"""The individualized optimization of the push-off (chapter 4).
+
+The 43 variables (quintic polynomials of x1..x7 over the contact, and its duration t_c) of
+:mod:`~vaultlib.optimize.ritz`; eq 34's objective (:mod:`~vaultlib.optimize.objective`,
+:mod:`~vaultlib.optimize.penalties`) and the 168 implicit constraints
+(:mod:`~vaultlib.optimize.implicit`) with the individual bounds of
+:mod:`~vaultlib.optimize.constraints`; feasible starts (:mod:`~vaultlib.optimize.starts`); the
+shared set-up and result type (:mod:`~vaultlib.optimize.problem`); the thesis's three Complex
+runs (:func:`reproduce_thesis`), modern solvers (:mod:`~vaultlib.optimize.modern`), Table IV.7
+(:mod:`~vaultlib.optimize.performance`) and the published optimum evaluated in the model
+(:mod:`~vaultlib.optimize.published`).
+"""
+
+from vaultlib.optimize.problem import (
+    OBJECTIVES,
+    PushoffResult,
+    check_start,
+    make_result,
+    prepare,
+    scaled_problem,
+)
+from vaultlib.optimize.thesis_run import INITIAL, MAXITER, reproduce_thesis
+
+__all__ = [
+    "OBJECTIVES", "INITIAL", "MAXITER", "PushoffResult", "check_start", "make_result",
+    "prepare", "scaled_problem", "reproduce_thesis",
+]  # fmt: skip

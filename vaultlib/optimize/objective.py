@@ -1,0 +1,318 @@
+"""The push-off objective of the thesis (Gervais 1986, eqs 18-34) and its implicit constraints.
+
+The 43 variables x = (42 quintic coefficients, t_c) of :mod:`vaultlib.optimize.ritz` describe the
+horse
+contact. From them this module computes the take-off state (the polynomials at t = t_c), the
+impulses of the generalized forces (4-point Gauss-Legendre quadrature of
+:func:`vaultlib.mechanics.inverse_dynamics`), the take-off velocities, the postflight height and
+distance of the CM, the angular momentum, the four penalties and eq 34. Every function takes
+one point (43,) or a population (m, 43) and returns scalars or arrays (m,) accordingly.
+
+Two readings of the impulse equations (REPRODUCTION-NOTES §5, §9), ``formulation=``:
+
+``"as_printed"``
+    eqs 18, 22 and 33 literally: V_v = V_v0 + (1/M) int F_x2 dt, where F_x2 = M (yddot_cm + g)
+    contains the weight, so V_v exceeds the physical value by g t_c; V_h = V_h0 + (1/M) int
+    F_x1 dt; AM = AM_pt + int F_x3 dt. F_x3 is conjugate to the *clockwise* angle x3 while the
+    angular momenta are counter-clockwise positive (negative for a forward salto), so eq 33
+    taken literally moves AM the wrong way; it is kept as printed.
+``"physical"``
+    V = V0 + (1/M) int (F - M g) dt (the impulse-momentum theorem for the CM) and AM = the
+    angular momentum of the take-off state about the CM (:func:`vaultlib.kinematics.
+    angular_momentum`). The CM velocity of the polynomial state itself is reported beside it
+    (``state_vh``, ``state_vv``): the two agree only if the polynomials' CM velocity at t = 0
+    equals the preflight (V_h0, V_v0), which the thesis never imposes.
+
+The postflight distance needs r, the horizontal distance from the take-off CM to the end of the
+horse, which the thesis never gives; ``r`` defaults to DPSF - DJGD of Table IV.7 (0.207 m),
+the value that makes the published table consistent (REPRODUCTION-NOTES §4).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, fields
+from functools import lru_cache
+
+import numpy as np
+
+from vaultlib import kinematics, thesis
+from vaultlib.constants import G
+from vaultlib.optimize import penalties as pen
+from vaultlib.optimize import ritz
+from vaultlib.segments import BodyModel, thesis_body
+
+FORMULATIONS = ("as_printed", "physical")
+N_GAUSS = 4  # quadrature nodes (thesis, "four-point Gaussian Quadrature")
+IMPLICIT_KINDS = thesis.IMPLICIT_KINDS  # position, velocity, acceleration
+
+
+@dataclass(frozen=True)
+class PushoffInputs:
+    """Inputs of the objective (Table IV.6 plus the horse offset r).
+
+    Attributes
+    ----------
+    am_pt : float
+        Preflight angular momentum (kg m^2/s), eq 33.
+    am_l, am_u : float
+        Band of the AM penalty (kg m^2/s), eq 32.
+    v_h0, v_v0 : float
+        Preflight CM velocities (m/s), eqs 18 and 22.
+    b : float
+        CM height minus hip height at the top of the postflight (m), eq 21.
+    landing_cm_height : float
+        CM height at landing (m), h of eq 23.
+    r : float
+        Horizontal distance from the take-off CM to the end of the horse (m), eq 24.
+    """
+
+    am_pt: float
+    am_l: float
+    am_u: float
+    v_h0: float
+    v_v0: float
+    b: float
+    landing_cm_height: float
+    r: float
+
+    @classmethod
+    def thesis(cls, *, r: float | None = None) -> PushoffInputs:
+        """Table IV.6's inputs; r defaults to Table IV.7's DPSF - DJGD (0.207 m)."""
+        t6 = thesis.table("IV.6")["value"]
+        if r is None:
+            t7 = thesis.table("IV.7")["value"]
+            r = float(t7["DPSF"] - t7["DJGD"])
+        return cls(
+            am_pt=float(t6["AM_pt"]), am_l=float(t6["AM_l"]), am_u=float(t6["AM_u"]),
+            v_h0=float(t6["V_h0"]), v_v0=float(t6["V_v0"]), b=float(t6["b"]),
+            landing_cm_height=float(t6["landing_cm_height"]), r=float(r),
+        )  # fmt: skip
+
+
+@lru_cache(maxsize=1)
+def _default_inputs() -> PushoffInputs:
+    return PushoffInputs.thesis()
+
+
+@lru_cache(maxsize=1)
+def _default_body() -> BodyModel:
+    return thesis_body()
+
+
+def _check_formulation(formulation: str) -> str:
+    if formulation not in FORMULATIONS:
+        raise ValueError(f"formulation must be one of {FORMULATIONS}, got {formulation!r}")
+    return formulation
+
+
+def _population(x) -> tuple[np.ndarray, np.ndarray, bool]:
+    """(coefs (m, 7, 6), t_c (m,), single) from x of shape (43,) or (m, 43)."""
+    x = np.asarray(x, dtype=float)
+    single = x.ndim == 1
+    coefs, t_c = ritz.unpack(np.atleast_2d(x))
+    if not np.all(t_c > 0):
+        raise ValueError(f"x: t_c (last variable) must be > 0, got {t_c[~(t_c > 0)].tolist()}")
+    return coefs, t_c, single
+
+
+def polynomial_states(coefs, times) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """q, qdot, qddot of a population of quintics at per-member times.
+
+    Parameters
+    ----------
+    coefs : array_like, shape (m, 7, 6)
+        Coefficients (row = coordinate, column = power), see :mod:`vaultlib.optimize.ritz`.
+    times : array_like, shape (m, p)
+        Times from hand contact (s), p per member.
+
+    Returns
+    -------
+    q, qdot, qddot : ndarray, each shape (m, p, 7)
+    """
+    c = np.asarray(coefs, dtype=float)
+    t = np.asarray(times, dtype=float)
+    k = np.arange(c.shape[-1])
+    tp = t[..., None] ** k  # (m, p, 6): t^j
+    q = np.einsum("mpj,mij->mpi", tp, c)
+    tp1 = np.concatenate([np.zeros_like(tp[..., :1]), tp[..., :-1]], -1)  # t^(j-1)
+    qd = np.einsum("mpj,mij->mpi", tp1 * k, c)
+    tp2 = np.concatenate([np.zeros_like(tp[..., :2]), tp[..., :-2]], -1)  # t^(j-2)
+    qdd = np.einsum("mpj,mij->mpi", tp2 * k * (k - 1), c)
+    return q, qd, qdd
+
+
+def root_forces(q, qdot, qddot, body: BodyModel) -> np.ndarray:
+    """Generalized forces F_x1, F_x2 (N) and F_x3 (N m) of the root coordinates, shape (n, 3).
+
+    Closed form of the first three components of :func:`vaultlib.mechanics.inverse_dynamics`
+    (a test checks they agree), about 20 times faster: by virtual work,
+
+    .. math:: F_{x1} = \\sum m_i \\ddot x_i, \\quad F_{x2} = \\sum m_i (\\ddot y_i + g), \\quad
+              F_{x3} = \\sum m_i (\\ddot r_i + g\\hat y) \\cdot \\partial r_i/\\partial x_3
+              + \\sum I_i \\ddot\\theta_i
+
+    with dr_i/dx3 = (y_i - y_w, -(x_i - x_w)) (every segment turns with x3). F_x2 contains the
+    weight; F_x3 is the clockwise moment about the wrist of the horse's action on the hands.
+    """
+    q, qd, qdd = (np.asarray(a, dtype=float) for a in (q, qdot, qddot))
+    th, thd, thdd = (kinematics.segment_angles(a) for a in (q, qd, qdd))
+    c, s = np.cos(th), np.sin(th)
+    e = np.stack([-c, s], -1)  # (n, 5, 2) segment directions
+    de = np.stack([s, c], -1)  # de/dtheta
+    ae = de * thdd[..., None] - e * (thd**2)[..., None]  # d^2 e / dt^2
+    zero = np.zeros_like(e[:, :1])
+    length = body.length[None, :, None]
+    rel = np.concatenate([zero, np.cumsum(length * e, 1)[:, :-1]], 1) + body.com[:, None] * e
+    acc = np.concatenate([zero, np.cumsum(length * ae, 1)[:, :-1]], 1) + body.com[:, None] * ae
+    ax = acc[..., 0] + qdd[:, None, 0]
+    ay = acc[..., 1] + qdd[:, None, 1] + G
+    f1 = ax @ body.mass
+    f2 = ay @ body.mass
+    f3 = (ax * rel[..., 1] - ay * rel[..., 0]) @ body.mass + thdd @ body.inertia
+    return np.column_stack([f1, f2, f3])
+
+
+_GAUSS = np.polynomial.legendre.leggauss(N_GAUSS)
+
+
+def impulses(coefs, t_c, body: BodyModel, *, n: int = N_GAUSS) -> np.ndarray:
+    """Integrals over [0, t_c] of F_x1, F_x2, F_x3 (N s, N s, N m s), shape (m, 3).
+
+    n-point Gauss-Legendre quadrature (4 in the thesis;
+    :func:`vaultlib.optimize.ritz.gauss_legendre`'s
+    rule) of :func:`root_forces` on the polynomial trajectories; coefs (m, 7, 6), t_c (m,).
+    The forces are not polynomials of t (they contain sines and cosines of the angles), so
+    four points are not exact: the error grows with the coefficients' high-order terms.
+    """
+    t_c = np.asarray(t_c, dtype=float)
+    u, w = _GAUSS if n == N_GAUSS else np.polynomial.legendre.leggauss(n)
+    nodes = 0.5 * t_c[:, None] * (u + 1.0)  # (m, n)
+    q, qd, qdd = polynomial_states(coefs, nodes)
+    f = root_forces(q.reshape(-1, 7), qd.reshape(-1, 7), qdd.reshape(-1, 7), body)
+    return 0.5 * t_c[:, None] * np.einsum("k,mki->mi", w, f.reshape(len(t_c), len(u), 3))
+
+
+@dataclass(frozen=True)
+class Terms:
+    """Every quantity of eqs 18-34 at one point (floats) or a population (arrays (m,)).
+
+    t_c (s); ycm, h, height, distance, j1, j2 (m); vh, vv, state_vh, state_vv, vylb, vyub
+    (m/s); tpsf (s); am (kg m^2/s); ahd (rad); p_vv, p_vh, p_dst, p_am, penalties (penalty
+    units); j (eq 34, reward + penalties). ``impulse`` is (.., 3): int F_x1, F_x2, F_x3 dt.
+    """
+
+    t_c: np.ndarray
+    ycm: np.ndarray
+    vh: np.ndarray
+    vv: np.ndarray
+    state_vh: np.ndarray
+    state_vv: np.ndarray
+    am: np.ndarray
+    ahd: np.ndarray
+    h: np.ndarray
+    height: np.ndarray
+    tpsf: np.ndarray
+    distance: np.ndarray
+    j1: np.ndarray
+    j2: np.ndarray
+    vylb: np.ndarray
+    vyub: np.ndarray
+    p_vv: np.ndarray
+    p_vh: np.ndarray
+    p_dst: np.ndarray
+    p_am: np.ndarray
+    penalties: np.ndarray
+    j: np.ndarray
+    impulse: np.ndarray
+
+
+def evaluate(
+    x,
+    inputs: PushoffInputs | None = None,
+    body: BodyModel | None = None,
+    *,
+    formulation: str = "as_printed",
+) -> Terms:
+    """All terms of the objective at x (43,) or a population (m, 43).
+
+    Parameters
+    ----------
+    x : array_like, shape (43,) or (m, 43)
+        Coefficients (coordinate-major, see :func:`vaultlib.optimize.ritz.pack`) and t_c (s).
+    inputs : PushoffInputs, optional
+        Default :meth:`PushoffInputs.thesis`.
+    body : BodyModel, optional
+        Default :func:`vaultlib.segments.thesis_body`.
+    formulation : {"as_printed", "physical"}, keyword-only
+        Reading of the impulse equations (module docstring).
+
+    Returns
+    -------
+    Terms
+        Floats for one point, arrays (m,) for a population.
+
+    Notes
+    -----
+    .. math:: J = -\\{(Y + V_v^2/2g - (2.35 + b)) + (V_h (V_v + \\sqrt{V_v^2 + 2gh})/g
+              - (2 + r))\\} + P(V_v) + P(V_h) + P(D) + P(AM)
+
+    with h = Y - landing CM height (eq 34).
+    """
+    _check_formulation(formulation)
+    inputs = _default_inputs() if inputs is None else inputs
+    body = _default_body() if body is None else body
+    coefs, t_c, single = _population(x)
+    mass = body.total_mass
+    q, qd, _ = (a[:, 0] for a in polynomial_states(coefs, t_c[:, None]))
+    ycm = kinematics.center_of_mass(q, body)[:, 1]
+    state_v = kinematics.center_of_mass_velocity(q, qd, body)
+    imp = impulses(coefs, t_c, body)
+    vh = inputs.v_h0 + imp[:, 0] / mass
+    if formulation == "as_printed":
+        vv = inputs.v_v0 + imp[:, 1] / mass
+        am = inputs.am_pt + imp[:, 2]
+    else:
+        vv = inputs.v_v0 + imp[:, 1] / mass - G * t_c
+        am = kinematics.angular_momentum(q, qd, body)
+    h = ycm - inputs.landing_cm_height
+    height = pen.postflight_height(ycm, vv)
+    distance = pen.postflight_distance(vh, vv, h)
+    vylb, vyub = pen.vertical_velocity_bounds(ycm)
+    p = {
+        "p_vv": pen.band_penalty(vv, vylb, vyub),
+        "p_vh": pen.band_penalty(vh, *pen.VH_RANGE),
+        "p_dst": pen.band_penalty(distance, *pen.DST_RANGE),
+        "p_am": pen.band_penalty(am, inputs.am_l, inputs.am_u),
+    }
+    penalties = sum(p.values())
+    j1, j2 = pen.height_term(height, inputs.b), pen.distance_term(distance, inputs.r)
+    values = dict(
+        t_c=t_c, ycm=ycm, vh=vh, vv=vv, state_vh=state_v[:, 0], state_vv=state_v[:, 1], am=am,
+        ahd=kinematics.hand_cm_angle(q, body), h=h, height=height, tpsf=pen.flight_time(vv, h),
+        distance=distance, j1=j1, j2=j2, vylb=vylb, vyub=vyub, **p, penalties=penalties,
+        j=-(j1 + j2) + penalties, impulse=imp,
+    )  # fmt: skip
+    if single:
+        values = {k: (v[0] if k == "impulse" else float(v[0])) for k, v in values.items()}
+    return Terms(**values)
+
+
+def objective(x, inputs=None, body=None, *, formulation="as_printed", which="full"):
+    """Eq 34 (``which="full"``) or its penalties only (``"penalties"``, the thesis's 0.0999).
+
+    x (43,) -> float; (m, 43) -> (m,). Other arguments as in :func:`evaluate`.
+    """
+    if which not in ("full", "penalties"):
+        raise ValueError(f"which must be 'full' or 'penalties', got {which!r}")
+    terms = evaluate(x, inputs, body, formulation=formulation)
+    return terms.j if which == "full" else terms.penalties
+
+
+def terms_frame(terms: Terms):
+    """A Terms object as a pandas DataFrame (one row a point; ``impulse`` split in three)."""
+    import pandas as pd
+
+    d = {f.name: np.atleast_1d(getattr(terms, f.name)) for f in fields(terms)}
+    imp = np.atleast_2d(d.pop("impulse"))
+    d.update(impulse_x1=imp[:, 0], impulse_x2=imp[:, 1], impulse_x3=imp[:, 2])
+    return pd.DataFrame(d)

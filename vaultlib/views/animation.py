@@ -1,0 +1,185 @@
+"""Animations for the static book: two stick-figure sequences side by side, the horse to scale.
+
+The animation is a matplotlib ``FuncAnimation`` turned into self-contained HTML by
+``to_jshtml`` (frames embedded as PNG, played by a small script, no kernel needed).
+:func:`animation_html` makes that HTML fit an offline, reproducible book: the Font Awesome
+stylesheet it links from a CDN is removed (the book's theme already draws the buttons), the
+random id matplotlib gives each animation is replaced by a fixed one, and each embedded frame is
+written on one line so a sanitizer can shorten it as a whole.
+"""
+
+from __future__ import annotations
+
+import re
+from collections.abc import Sequence
+
+import matplotlib.pyplot as plt
+import numpy as np
+from matplotlib.animation import FuncAnimation
+
+from vaultlib.constants import HORSE_HEIGHT
+from vaultlib.views.plotting import draw_horse
+
+__all__ = ["vault_animation", "animation_html"]
+
+MAX_FRAMES = 60  # default frame limit: at dpi 60 the HTML stays well below 3 MB
+_FA_LINK = re.compile(r"<link[^>]*font-awesome[^>]*>\s*", re.IGNORECASE)
+_URL = re.compile(r"https?://", re.IGNORECASE)
+_B64_BREAK = re.compile(r"(?<=[A-Za-z0-9+/=])\\\n(?=[A-Za-z0-9+/=\"])")
+_UID = re.compile(r"[A-Za-z][A-Za-z0-9_]*")
+
+
+def _check_frames(name: str, frames) -> np.ndarray:
+    a = np.asarray(frames, dtype=float)
+    if a.ndim != 3 or a.shape[1:] != (6, 2):
+        raise ValueError(f"{name}: expected joint positions of shape (n, 6, 2), got {a.shape}")
+    if not np.all(np.isfinite(a)):
+        bad = int(np.flatnonzero(~np.isfinite(a).all(axis=(1, 2)))[0])
+        raise ValueError(f"{name}: frame {bad} holds a non-finite joint position")
+    return a
+
+
+def _check_cm(name: str, cm, n: int) -> np.ndarray | None:
+    if cm is None:
+        return None
+    c = np.asarray(cm, dtype=float)
+    if c.shape != (n, 2) or not np.all(np.isfinite(c)):
+        raise ValueError(f"{name}: expected finite CM positions of shape ({n}, 2), got {c.shape}")
+    return c
+
+
+def vault_animation(
+    frames_a,
+    frames_b,
+    *,
+    horse_end_x: float,
+    labels: Sequence[str] = ("trial", "optimum"),
+    fps: float = 12.0,
+    cm_a=None,
+    cm_b=None,
+    captions: Sequence[str] | None = None,
+    horse_height: float = HORSE_HEIGHT,
+    figsize: tuple[float, float] = (9.0, 3.0),
+    dpi: float = 60.0,
+    max_frames: int = MAX_FRAMES,
+) -> FuncAnimation:
+    """Two stick-figure sequences side by side, frame by frame, each with the horse to scale.
+
+    Parameters
+    ----------
+    frames_a, frames_b : array_like, shape (n, 6, 2)
+        Wrist, elbow, shoulder, hip, knee and ankle positions (m) of the two motions, in the
+        same floor frame (x forward, y up); frame k of one is shown beside frame k of the other,
+        so sample both at the same normalized times
+        (:func:`vaultlib.postflight.simulation.resample`).
+    horse_end_x : float, keyword-only
+        x of the far end of the horse (m), the same for both panels.
+    labels : (str, str)
+        Panel titles.
+    fps : float
+        Frames per second of playback (> 0).
+    cm_a, cm_b : array_like, shape (n, 2), optional
+        CM positions (m): drawn as a dot and, up to the current frame, as a path.
+    captions : sequence of str, length n, optional
+        Text shown above the panels at each frame (e.g. the phase).
+    horse_height : float
+        Height of the top of the horse (m).
+    figsize, dpi
+        Figure size (inches) and resolution of the frames; small keeps the HTML small.
+    max_frames : int
+        Refuse more frames than this (the HTML grows with every frame).
+
+    Returns
+    -------
+    matplotlib.animation.FuncAnimation
+        With exactly n frames; its figure is closed, so a notebook shows only the animation.
+
+    Raises
+    ------
+    ValueError
+        Frames of the wrong shape, non-finite, of different lengths, fewer than 2 or more than
+        ``max_frames``; a bad ``cm_a``, ``cm_b``, ``captions``, ``labels`` or ``fps``.
+    """
+    a, b = _check_frames("frames_a", frames_a), _check_frames("frames_b", frames_b)
+    n = len(a)
+    if len(b) != n:
+        raise ValueError(f"frames_b: has {len(b)} frames, frames_a has {n}; they must match")
+    if not 2 <= n <= max_frames:
+        raise ValueError(f"frames_a: need 2 to max_frames={max_frames} frames, got {n}")
+    if not np.isfinite(fps) or fps <= 0:
+        raise ValueError(f"fps: must be a positive number, got {fps!r}")
+    labels = list(labels)
+    if len(labels) != 2:
+        raise ValueError(f"labels: need two panel titles, got {labels!r}")
+    cms = [_check_cm("cm_a", cm_a, n), _check_cm("cm_b", cm_b, n)]
+    if captions is not None and len(captions) != n:
+        raise ValueError(f"captions: need one caption a frame ({n}), got {len(captions)}")
+
+    both = np.concatenate([a, b]).reshape(-1, 2)
+    x_lo = min(both[:, 0].min(), horse_end_x - 1.7) - 0.2
+    x_hi = both[:, 0].max() + 0.2
+    y_hi = both[:, 1].max() + 0.2
+    fig, axes = plt.subplots(1, 2, figsize=figsize, dpi=dpi, layout="constrained")
+    artists = []
+    for ax, label, frames, cm, color in zip(axes, labels, (a, b), cms, ("C0", "C1"), strict=True):
+        draw_horse(ax, end_x=horse_end_x, height=horse_height)
+        ax.set(xlim=(x_lo, x_hi), ylim=(-0.05, y_hi), aspect="equal", title=label)
+        ax.tick_params(labelsize=7)
+        (body,) = ax.plot([], [], "-o", color=color, lw=2, ms=3)
+        (head,) = ax.plot([], [], "o", color=color, ms=8, mfc="white")
+        (dot,) = ax.plot([], [], "ko", ms=3)
+        (trace,) = ax.plot([], [], "k-", lw=0.8)
+        artists.append((frames, cm, body, head, dot, trace))
+    title = fig.suptitle("", fontsize=9)
+
+    def update(k):
+        for frames, cm, body, head, dot, trace in artists:
+            body.set_data(frames[k, :, 0], frames[k, :, 1])
+            head.set_data(frames[k, 2:3, 0], frames[k, 2:3, 1])
+            if cm is not None:
+                dot.set_data(cm[k : k + 1, 0], cm[k : k + 1, 1])
+                trace.set_data(cm[: k + 1, 0], cm[: k + 1, 1])
+        if captions is not None:
+            title.set_text(str(captions[k]))
+        return ()
+
+    anim = FuncAnimation(fig, update, frames=n, interval=1000.0 / fps, blit=False)
+    plt.close(fig)
+    return anim
+
+
+def animation_html(anim: FuncAnimation, *, uid: str = "vault") -> str:
+    """``anim.to_jshtml()`` made offline and reproducible.
+
+    Parameters
+    ----------
+    anim : matplotlib.animation.Animation
+    uid : str, keyword-only
+        Replaces matplotlib's random 32-hex id in the element ids and the script's variable
+        name (a letter, then letters, digits or ``_``). Give each animation on one page its
+        own ``uid``.
+
+    Returns
+    -------
+    str
+        The HTML, with the Font Awesome ``<link>`` removed, no ``http(s)://`` address left,
+        the id fixed and each embedded PNG frame's base64 text on a single line.
+
+    Raises
+    ------
+    ValueError
+        A bad ``uid``, or an address other than Font Awesome's in the HTML (a matplotlib
+        version that fetches something else must be looked at, not shipped).
+    """
+    if not isinstance(uid, str) or not _UID.fullmatch(uid):
+        raise ValueError(f"uid: need a letter then letters, digits or '_', got {uid!r}")
+    html = _FA_LINK.sub("", anim.to_jshtml())
+    ids = set(re.findall(r"_anim_img([0-9a-f]{32})", html))
+    for random_id in ids:
+        html = html.replace(random_id, uid)
+    html = _B64_BREAK.sub("", html)
+    found = _URL.search(html)
+    if found:
+        line = html[found.start() : html.find("\n", found.start())]
+        raise ValueError(f"anim: its HTML still refers to a web address: {line[:120]!r}")
+    return html

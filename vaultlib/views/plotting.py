@@ -1,0 +1,191 @@
+"""Figures shared by the chapters: stick figures, the horse, kinegrams.
+
+Plotting lives at the edge of the library: nothing in the mechanics imports this module.
+"""
+
+from __future__ import annotations
+
+import matplotlib.pyplot as plt
+import numpy as np
+from matplotlib.axes import Axes
+from matplotlib.patches import Rectangle
+
+from vaultlib.constants import HORSE_HEIGHT
+
+HORSE_LENGTH = 1.60  # length of the men's long horse (m), FIG apparatus norms
+HORSE_BODY_DEPTH = 0.35  # drawn depth of the horse body below its top (m), for the picture only
+
+
+def draw_horse(ax: Axes, end_x: float, *, height: float = HORSE_HEIGHT, **kwargs) -> None:
+    """Draw the long horse to scale: a body ending at ``end_x`` (m) with its top at ``height``.
+
+    Parameters
+    ----------
+    ax : matplotlib Axes
+    end_x : float
+        Horizontal position of the far end of the horse (m).
+    height : float, keyword-only
+        Height of the top of the horse (m).
+    """
+    style = {"facecolor": "0.85", "edgecolor": "0.4", "zorder": 0} | kwargs
+    ax.add_patch(
+        Rectangle(
+            (end_x - HORSE_LENGTH, height - HORSE_BODY_DEPTH),
+            HORSE_LENGTH,
+            HORSE_BODY_DEPTH,
+            **style,
+        )
+    )
+    for x in (end_x - HORSE_LENGTH + 0.25, end_x - 0.25):
+        ax.plot([x, x], [0, height - HORSE_BODY_DEPTH], color="0.4", lw=2, zorder=0)
+    ax.axhline(0.0, color="0.3", lw=1, zorder=0)
+
+
+def draw_body(
+    ax: Axes,
+    joints: np.ndarray,
+    *,
+    cm: np.ndarray | None = None,
+    color: str = "C0",
+    alpha: float = 1.0,
+    lw: float = 2.0,
+    label: str | None = None,
+) -> None:
+    """Draw one stick figure.
+
+    Parameters
+    ----------
+    ax : matplotlib Axes
+    joints : ndarray, shape (6, 2)
+        Wrist, elbow, shoulder, hip, knee and ankle positions (m).
+    cm : ndarray, shape (2,), optional, keyword-only
+        Whole-body centre of mass (m), drawn as a dot.
+    """
+    joints = np.asarray(joints)
+    ax.plot(joints[:, 0], joints[:, 1], "-o", color=color, alpha=alpha, lw=lw, ms=3, label=label)
+    ax.plot(*joints[2], "o", color=color, alpha=alpha, ms=9, mfc="white")  # head at shoulder
+    if cm is not None:
+        ax.plot(*cm, "o", color="k", alpha=alpha, ms=4)
+
+
+def kinegram(
+    ax: Axes,
+    joints: np.ndarray,
+    every: int = 4,
+    *,
+    cm: np.ndarray | None = None,
+    color: str = "C0",
+    offset: float = 0.0,
+) -> None:
+    """Draw every ``every``-th stick figure of a motion, shifted right by ``offset`` (m).
+
+    Parameters
+    ----------
+    joints : ndarray, shape (n, 6, 2)
+    cm : ndarray, shape (n, 2), optional
+    """
+    joints = np.asarray(joints)
+    for k in range(0, len(joints), every):
+        shift = np.array([offset, 0.0])
+        draw_body(
+            ax,
+            joints[k] + shift,
+            cm=None if cm is None else cm[k] + shift,
+            color=color,
+            alpha=0.4 + 0.6 * k / max(len(joints) - 1, 1),
+            lw=1.2,
+        )
+
+
+def scene(figsize=(8, 4)) -> tuple[plt.Figure, Axes]:
+    """A figure with equal axes in metres, x forward and y up."""
+    fig, ax = plt.subplots(figsize=figsize, layout="constrained")
+    ax.set_aspect("equal")
+    ax.set_xlabel("x (m)")
+    ax.set_ylabel("y (m)")
+    return fig, ax
+
+
+def deterministic_diagram(values=None, *, figsize=(12, 8)) -> plt.Figure:
+    """Draw the deterministic model (Fig III.5) as a layered graph.
+
+    Parameters
+    ----------
+    values : mapping, optional
+        Table III.1 variable name -> text to print under the box (e.g. the three trials'
+        values).
+    """
+    from vaultlib.deterministic import EDGES, NODES, layered_layout
+
+    pos = layered_layout()
+    n_levels = max(lv for _, lv in pos.values()) + 1
+    fig, ax = plt.subplots(figsize=figsize, layout="constrained")
+    ax.set_axis_off()
+    xy = {k: (x, n_levels - 1 - lv) for k, (x, lv) in pos.items()}
+    for parent, child in EDGES:
+        (x0, y0), (x1, y1) = xy[parent], xy[child]
+        ax.annotate(
+            "",
+            xy=(x0, y0 - 0.22),
+            xytext=(x1, y1 + 0.22),
+            arrowprops={"arrowstyle": "->", "color": "0.5", "lw": 0.8},
+        )
+    for node in NODES:
+        x, y = xy[node.key]
+        text = node.label
+        if node.variable:
+            text += f"\n[{node.variable}]"
+            if values is not None and node.variable in values:
+                text += f"\n{values[node.variable]}"
+        face = "#dbe9f6" if node.variable else "#f2f2f2"
+        ax.text(
+            x,
+            y,
+            text,
+            ha="center",
+            va="center",
+            fontsize=7.5,
+            bbox={"boxstyle": "round,pad=0.3", "fc": face, "ec": "0.4"},
+        )
+    ax.set_xlim(-0.05, 1.05)
+    ax.set_ylim(-0.6, n_levels - 0.4)
+    return fig
+
+
+def pushoff_sequence(
+    ax: Axes,
+    coefs,
+    t_c: float,
+    body,
+    *,
+    n: int = 6,
+    color: str = "C0",
+    offset: float = 0.0,
+    label: str | None = None,
+) -> np.ndarray:
+    """Draw ``n`` stick figures of a polynomial push-off from hand contact to take-off.
+
+    Parameters
+    ----------
+    coefs : ndarray, shape (7, 6)
+        Quintic coefficients of x1..x7 (:mod:`vaultlib.optimize.ritz`).
+    t_c : float
+        Contact time (s).
+    body : BodyModel
+    offset : float, keyword-only
+        Horizontal shift of the drawing (m), to set two sequences side by side.
+
+    Returns
+    -------
+    ndarray, shape (n, 2)
+        The CM positions drawn (m, before the offset).
+    """
+    from vaultlib import kinematics
+    from vaultlib.optimize import ritz
+
+    q, _, _ = ritz.evaluate(coefs, np.linspace(0.0, t_c, n))
+    joints = kinematics.q_to_joints(q, body)
+    cm = kinematics.center_of_mass(q, body)
+    kinegram(ax, joints, 1, cm=cm, color=color, offset=offset)
+    ax.plot(cm[:, 0] + offset, cm[:, 1], color=color, lw=1, label=label)
+    return cm
