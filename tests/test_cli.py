@@ -3,8 +3,8 @@
 import json
 
 import pytest
-from test_events import vault_motion
-from test_importers import ENGLISH, write_kinovea
+from exports import ENGLISH, write_kinovea
+from signals import vault_motion
 
 from vaultlib import cli
 from vaultlib.assessment import VARIABLES

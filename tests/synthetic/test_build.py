@@ -23,7 +23,7 @@ from vaultlib.synthetic.noise import (
     sign_changes,
 )
 
-DATA = Path(__file__).resolve().parents[1] / "data" / "trials"
+DATA = Path(__file__).resolve().parents[2] / "data" / "trials"
 BODY = thesis_body()
 DT = 0.01
 

@@ -4,13 +4,12 @@ import warnings
 
 import numpy as np
 import pytest
-from test_events import FPS, vault_motion
+from exports import ENGLISH, FRENCH, write_kinovea
+from signals import FPS, vault_motion
 
 from vaultlib import film, importers
 from vaultlib.film.checks import TrialFormatError
 
-FRENCH = ("Poignet", "Coude", "Épaule", "Hanche", "Genou", "Cheville")
-ENGLISH = ("Wrist", "Elbow", "Shoulder", "Hip", "Knee", "Ankle")
 HORSE = {"height_m": 1.35, "end_x_m": 3.6}
 SCALE = 0.004  # m per pixel
 ORIGIN_PX = (100.0, 900.0)  # floor point in the image (pixels, y down)
@@ -19,23 +18,6 @@ ORIGIN_PX = (100.0, 900.0)  # floor point in the image (pixels, y down)
 @pytest.fixture(scope="module")
 def motion():
     return vault_motion()
-
-
-def cell(v, decimal):
-    return "" if np.isnan(v) else f"{v:.6f}".replace(".", decimal)
-
-
-def write_kinovea(path, t, xy, names, *, sep=",", decimal=",", obj="Gymnaste"):
-    """Kinovea's CSV export: every field quoted, empty (unquoted) cells for missing points."""
-    head = ['"Time"'] + [f'"{obj}/{n}/{a}"' for n in names for a in "XY"]
-    lines = [sep.join(head)]
-    for ti, row in zip(t, xy.reshape(len(t), -1), strict=True):
-        cells = [f'"{cell(ti, decimal)}"'] + [
-            "" if np.isnan(v) else f'"{cell(v, decimal)}"' for v in row
-        ]
-        lines.append(sep.join(cells))
-    path.write_text("\r\n".join(lines) + "\r\n", encoding="utf-8")
-    return path
 
 
 def to_pixels(joints):

@@ -5,65 +5,11 @@
 
 import numpy as np
 import pytest
+from signals import FPS, vault_motion
+from signals import VAULT_BODY as BODY
 
-from vaultlib import kinematics
-from vaultlib.constants import G
 from vaultlib.film.checks import TrialFormatError
 from vaultlib.importers import events
-from vaultlib.segments import thesis_body
-
-BODY = thesis_body()
-FPS = 100.0
-POSE = np.array([0.15, -0.3, 0.25, -0.2])  # elbow, shoulder, hip, knee angles (rad)
-
-
-def _cm_offset(x3):
-    """CM minus wrist (m), shape (n, 2), for the fixed POSE and forearm angles x3 (n,)."""
-    q = np.zeros((len(x3), 7))
-    q[:, 2] = x3
-    q[:, 3:] = POSE
-    return kinematics.center_of_mass(q, BODY)
-
-
-def _wrist_from_cm(cm, x3):
-    q = np.zeros((len(x3), 7))
-    q[:, 2], q[:, 3:] = x3, POSE
-    q[:, :2] = cm - _cm_offset(x3)
-    return q
-
-
-def vault_motion(n=130, hc=20, to=40, ld=110, fps=FPS, omega=-6.0, wrist=(3.0, 1.35), x3c=2.2):
-    """(time, joints (n, 6, 2), events as row indices) of a rigid-pose vault.
-
-    Preflight: CM on a parabola, constant rotation, reaching the contact configuration at row
-    ``hc``. Contact: the wrist fixed at ``wrist`` while the body turns about it at ``omega``
-    (x3 rate, rad/s). Postflight from row ``to``: the CM ballistic from the contact's take-off
-    state (position and velocity continuous), rotation continuing. From row ``ld`` on the
-    body is still (landed).
-    """
-    t = np.arange(n) / fps
-    x3 = x3c + omega * (t - t[hc])
-    q = np.zeros((n, 7))
-    q[:, 2], q[:, 3:] = x3, POSE
-    # contact: wrist fixed
-    q[hc:to, :2] = wrist
-    # preflight: ballistic CM ending at the contact CM, horizontal 4.5 m/s, vertical 1.5 m/s
-    cm_hc = np.asarray(wrist) + _cm_offset(x3[hc : hc + 1])[0]
-    s = t[:hc] - t[hc]
-    cm_pre = np.column_stack([cm_hc[0] + 4.5 * s, cm_hc[1] + 1.5 * s - 0.5 * G * s**2])
-    q[:hc] = _wrist_from_cm(cm_pre, x3[:hc])
-    # postflight: CM state at take-off of the rotation about the fixed wrist
-    eps = 1e-6
-    x3_to = np.array([x3[to] - eps, x3[to] + eps])
-    r = _cm_offset(x3_to)
-    v0 = (r[1] - r[0]) / (2 * eps) * omega
-    cm_to = np.asarray(wrist) + _cm_offset(x3[to : to + 1])[0]
-    s = t[to : ld + 1] - t[to]
-    cm_post = np.column_stack([cm_to[0] + v0[0] * s, cm_to[1] + v0[1] * s - 0.5 * G * s**2])
-    q[to : ld + 1] = _wrist_from_cm(cm_post, x3[to : ld + 1])
-    q[ld + 1 :] = q[ld]  # landed: still
-    ev = {"hand_contact": hc, "takeoff": to, "landing": ld + 1}
-    return t, kinematics.q_to_joints(q, BODY), ev
 
 
 def test_events_recovered_exactly_without_filtering():
