@@ -195,16 +195,13 @@ def _import(args) -> int:
 
 
 def _plot(trial, path: Path) -> None:
-    import matplotlib
-
-    matplotlib.use("Agg")
+    os.environ.setdefault("MPLBACKEND", "Agg")  # a file, never a window
     from vaultlib.importers import events
+    from vaultlib.views.plotting import plot_events
 
     body = film.body_for(trial)
     found = events.suggest_events(trial.time, trial.joints, fps=trial.fps, body=body)
-    fig = events.plot_events(
-        trial.time, trial.events, evidence=found["evidence"], joints=trial.joints
-    )
+    fig = plot_events(trial.time, trial.events, evidence=found["evidence"], joints=trial.joints)
     fig.savefig(path, dpi=100)
 
 

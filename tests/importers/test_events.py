@@ -10,6 +10,7 @@ from signals import VAULT_BODY as BODY
 
 from vaultlib.film.checks import TrialFormatError
 from vaultlib.importers import events
+from vaultlib.views import plotting
 
 
 def test_events_recovered_exactly_without_filtering():
@@ -78,7 +79,7 @@ def test_plot_events_returns_a_figure():
     matplotlib.use("Agg")
     t, joints, _ = vault_motion()
     found = events.suggest_events(t, joints, fps=FPS, body=BODY, cutoff=None)
-    fig = events.plot_events(t, found, evidence=found["evidence"], joints=joints)
+    fig = plotting.plot_events(t, found, evidence=found["evidence"], joints=joints)
     assert len(fig.axes) == 2
     lines = [ln for ln in fig.axes[0].lines if ln.get_xdata()[0] == t[found["takeoff"]]]
     assert lines  # a vertical line at take-off

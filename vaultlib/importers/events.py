@@ -1,7 +1,8 @@
 """Suggested events (hand contact, take-off, landing) from the kinematics, and sanity checks.
 
-The suggestions are for the user to confirm on a plot (:func:`plot_events`), never silently
-trusted: a film's events are the user's call, and can always be given as frame numbers.
+The suggestions are for the user to confirm on a plot
+(:func:`vaultlib.views.plotting.plot_events`), never silently trusted: a film's events are the
+user's call, and can always be given as frame numbers.
 
 * Hand contact: the first frame of the first run of frames in which the wrist speed falls
   below ``speed_threshold`` (the hands are on the horse, the wrist stops).
@@ -28,7 +29,7 @@ SPEED_THRESHOLD = 1.0  # wrist speed (m/s) below which the hands are taken to be
 ACCEL_TOLERANCE = 0.5 * G  # |a_cm - (0, -g)| (m/s^2) accepted as free flight (filtered)
 POSITION_TOLERANCE = 0.03  # CM off its free-fall parabola (m) that marks the landing
 
-__all__ = ["suggest_events", "plot_events", "check_frame_rate", "check_flight", "FPS_RANGE"]
+__all__ = ["suggest_events", "check_frame_rate", "check_flight", "FPS_RANGE"]
 
 
 def check_frame_rate(fps: float, *, source: str = "trial") -> float:
@@ -232,51 +233,3 @@ def check_flight(
             f"acceleration there is ({median[0]:.2f}, {median[1]:.2f}) m/s^2, not (0, "
             f"{-G:g}); check the events, the joint mapping or the units"
         )
-
-
-def plot_events(time, events: dict, *, evidence: dict | None = None, joints=None, ax=None):
-    """Plot the wrist speed and the CM vertical acceleration with the events marked.
-
-    Parameters
-    ----------
-    time : array_like, shape (n,)
-        Time (s).
-    events : dict
-        ``hand_contact``, ``takeoff``, ``landing`` row indices (e.g. from
-        :func:`suggest_events`).
-    evidence : dict, optional, keyword-only
-        The ``evidence`` of :func:`suggest_events`; needed for the curves.
-    joints : array_like, shape (n, 6, 2), optional, keyword-only
-        Adds the wrist and ankle heights (m).
-    ax : sequence of two matplotlib Axes, optional, keyword-only
-
-    Returns
-    -------
-    matplotlib.figure.Figure
-    """
-    import matplotlib.pyplot as plt  # plotting stays out of the core's import time
-
-    time = np.asarray(time, dtype=float)
-    if ax is None:
-        fig, ax = plt.subplots(2, 1, sharex=True, figsize=(7, 5))
-    else:
-        fig = ax[0].figure
-    if evidence is not None:
-        ax[0].plot(time, evidence["wrist_speed"], label="wrist speed (m/s)")
-        ax[0].axhline(evidence["speed_threshold"], ls=":", c="k", label="threshold")
-        ax[1].plot(time, evidence["cm_acceleration"][:, 1], label="CM vertical acc. (m/s$^2$)")
-        ax[1].axhspan(-G - evidence["accel_tolerance"], -G + evidence["accel_tolerance"],
-                      color="0.9", label="$-g$ band")  # fmt: skip
-    if joints is not None:
-        j = np.asarray(joints, dtype=float)
-        ax[0].plot(time, j[:, 0, 1], ls="--", label="wrist height (m)")
-        ax[0].plot(time, j[:, 5, 1], ls="--", label="ankle height (m)")
-    for name, style in (("hand_contact", "g"), ("takeoff", "r"), ("landing", "b")):
-        for a in ax:
-            a.axvline(time[events[name]], c=style, lw=1)
-        ax[0].annotate(name, (time[events[name]], 1.0), xycoords=("data", "axes fraction"),
-                       rotation=90, va="top", ha="right", fontsize=8)  # fmt: skip
-    ax[1].set_xlabel("time (s)")
-    for a in ax:
-        a.legend(fontsize=8, loc="best")
-    return fig

@@ -6,7 +6,7 @@ scipy.signal) and the derivatives; :mod:`~vaultlib.smoothing.cutoff` the five cu
 :func:`select_cutoff`, with the GCV spline in :mod:`~vaultlib.smoothing.gcv`;
 :mod:`~vaultlib.smoothing.truth` the error against a known truth and the oracle cut-off;
 :mod:`~vaultlib.smoothing.explorer_data` the numbers behind the cut-off explorer; and
-:mod:`~vaultlib.smoothing.study` chapter 3's Monte-Carlo study of the selectors.
+:mod:`~vaultlib.selector_study` chapter 3's Monte-Carlo study of the selectors.
 """
 
 from vaultlib.smoothing.cutoff import select_cutoff

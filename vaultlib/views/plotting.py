@@ -10,7 +10,7 @@ import numpy as np
 from matplotlib.axes import Axes
 from matplotlib.patches import Rectangle
 
-from vaultlib.constants import HORSE_HEIGHT
+from vaultlib.constants import HORSE_HEIGHT, G
 
 HORSE_LENGTH = 1.60  # length of the men's long horse (m), FIG apparatus norms
 HORSE_BODY_DEPTH = 0.35  # drawn depth of the horse body below its top (m), for the picture only
@@ -189,3 +189,49 @@ def pushoff_sequence(
     kinegram(ax, joints, 1, cm=cm, color=color, offset=offset)
     ax.plot(cm[:, 0] + offset, cm[:, 1], color=color, lw=1, label=label)
     return cm
+
+
+def plot_events(time, events: dict, *, evidence: dict | None = None, joints=None, ax=None):
+    """Plot the wrist speed and the CM vertical acceleration with the events marked.
+
+    Parameters
+    ----------
+    time : array_like, shape (n,)
+        Time (s).
+    events : dict
+        ``hand_contact``, ``takeoff``, ``landing`` row indices (e.g. from
+        :func:`vaultlib.importers.events.suggest_events`).
+    evidence : dict, optional, keyword-only
+        The ``evidence`` of :func:`vaultlib.importers.events.suggest_events`; needed for the curves.
+    joints : array_like, shape (n, 6, 2), optional, keyword-only
+        Adds the wrist and ankle heights (m).
+    ax : sequence of two matplotlib Axes, optional, keyword-only
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
+    time = np.asarray(time, dtype=float)
+    if ax is None:
+        fig, ax = plt.subplots(2, 1, sharex=True, figsize=(7, 5))
+    else:
+        fig = ax[0].figure
+    if evidence is not None:
+        ax[0].plot(time, evidence["wrist_speed"], label="wrist speed (m/s)")
+        ax[0].axhline(evidence["speed_threshold"], ls=":", c="k", label="threshold")
+        ax[1].plot(time, evidence["cm_acceleration"][:, 1], label="CM vertical acc. (m/s$^2$)")
+        ax[1].axhspan(-G - evidence["accel_tolerance"], -G + evidence["accel_tolerance"],
+                      color="0.9", label="$-g$ band")  # fmt: skip
+    if joints is not None:
+        j = np.asarray(joints, dtype=float)
+        ax[0].plot(time, j[:, 0, 1], ls="--", label="wrist height (m)")
+        ax[0].plot(time, j[:, 5, 1], ls="--", label="ankle height (m)")
+    for name, style in (("hand_contact", "g"), ("takeoff", "r"), ("landing", "b")):
+        for a in ax:
+            a.axvline(time[events[name]], c=style, lw=1)
+        ax[0].annotate(name, (time[events[name]], 1.0), xycoords=("data", "axes fraction"),
+                       rotation=90, va="top", ha="right", fontsize=8)  # fmt: skip
+    ax[1].set_xlabel("time (s)")
+    for a in ax:
+        a.legend(fontsize=8, loc="best")
+    return fig

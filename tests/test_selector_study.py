@@ -5,7 +5,7 @@ import pandas as pd
 import pytest
 
 from vaultlib import assessment, film, smoothing
-from vaultlib.smoothing import study as cutoff_study
+from vaultlib import selector_study as cutoff_study
 from vaultlib.smoothing.explorer_data import COORDINATES, DERIVATIVES
 
 GRID = np.arange(2.0, 20.5, 0.5)  # Hz, an oracle grid like the chapter's
