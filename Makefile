@@ -43,5 +43,7 @@ data: $(STAMP)
 clean:
 	rm -rf _build .jupyter_cache
 
+# make notebooks [NB="notebooks/NN_name.md ..."]: execute the MyST-markdown chapters and write
+# their .ipynb twins (nbval's reference; deterministic cell ids, volatile metadata stripped)
 notebooks: $(STAMP)
 	$(BIN)/python tools/refresh_notebooks.py $(NB)

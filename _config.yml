@@ -4,7 +4,9 @@ author: "The vaultbook authors, after P. L. Gervais (1986)"
 copyright: "2026"
 logo: ""
 only_build_toc_files: true
-exclude_patterns: [_build, .venv, .jupyter_cache, ".*", "**/.*", "**.ipynb_checkpoints", data, tests, benchmarks, README.md]
+# The chapters are built from notebooks/NN_name.md; the .ipynb twins (nbval's reference,
+# written by `make notebooks`) are excluded so each chapter has one source.
+exclude_patterns: [_build, .venv, .jupyter_cache, ".*", "**/.*", "**.ipynb_checkpoints", data, tests, benchmarks, README.md, "notebooks/*.ipynb"]
 
 execute:
   execute_notebooks: force      # always re-run: VAULTBOOK_DATA must reach every chapter
