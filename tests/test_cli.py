@@ -26,8 +26,9 @@ def run_import(export_path, out, *extra):
 def test_import_writes_a_trial_in_the_public_format(export, tmp_path, capsys):
     path, ev = export
     code = run_import(path, tmp_path, "--events", "20,40,111", "--joint", "wrist=Gymnaste/Wrist")
-    out = capsys.readouterr().out
+    out, err = capsys.readouterr()
     assert code == 0, out
+    assert "deprecated" not in err  # the command line passes mapping=, not joints=
     assert "events (given): hand_contact=20, takeoff=40, landing=111" in out
     meta = json.loads((tmp_path / "vault.json").read_text())
     assert meta["format"] == "vaultbook-trial/1" and meta["events"]["landing"] == 111

@@ -25,7 +25,7 @@ def study(truth):
 
 def test_realisation_is_deterministic_and_leaves_truth_alone(truth):
     before = truth.joints.copy()
-    a, b, c = (cutoff_study.realisation(truth, s) for s in (3, 3, 4))
+    a, b, c = (cutoff_study.realisation(truth, seed=s) for s in (3, 3, 4))
     np.testing.assert_array_equal(a.raw, b.raw)
     np.testing.assert_array_equal(a.trial.joints, b.trial.joints)
     assert not np.allclose(a.raw, c.raw)
@@ -34,12 +34,12 @@ def test_realisation_is_deterministic_and_leaves_truth_alone(truth):
 
 
 def test_noise_free_realisation_is_the_truth(truth):
-    r = cutoff_study.realisation(truth, 0, precision=0.0, total=0.0)
+    r = cutoff_study.realisation(truth, seed=0, precision=0.0, total=0.0)
     np.testing.assert_allclose(r.raw, r.true, atol=1e-12)
 
 
 def test_rms_errors_match_error_against_truth_and_oracle_is_minimum(truth):
-    _, raw, true = cutoff_study.realisation(truth, 5)
+    _, raw, true = cutoff_study.realisation(truth, seed=5)
     ours = np.array([cutoff_study.rms_errors(raw, true, truth.fps, f) for f in GRID])  # (m,3,7)
     for n in range(3):
         ref = smoothing.error_against_truth(raw, true, truth.fps, GRID, derivative=n)
@@ -62,7 +62,7 @@ def test_study_tables(study, truth):
     assert list(r.columns[:4]) == ["seed", "coordinate", "derivative", "oracle"]
     assert list(r.columns[4:]) == [*cutoff_study.METHODS, "6 Hz"]
     assert set(r["derivative"]) == set(DERIVATIVES)
-    raw = cutoff_study.realisation(truth, 1).raw
+    raw = cutoff_study.realisation(truth, seed=1).raw
     expect = [cutoff_study.choose_cutoff(x, truth.fps, "gcv") for x in raw.T]
     np.testing.assert_array_equal(study.chosen_for("gcv", 1), expect)
     med = np.nanmedian([study.chosen_for("residual", s) for s in SEEDS], axis=0)
@@ -84,7 +84,7 @@ def test_empty_study_has_the_columns(truth):
 
 @pytest.mark.parametrize("f", [4.0, 6.0, 8.0])
 def test_single_cutoff_takeoff_reproduces_assess(truth, f):
-    noisy = cutoff_study.realisation(truth, 7).trial
+    noisy = cutoff_study.realisation(truth, seed=7).trial
     ours = cutoff_study.takeoff(noisy, np.full(7, f))
     ref = assessment.assess(noisy, cutoff=f)[list(cutoff_study.TAKEOFF)]
     np.testing.assert_allclose(ours.to_numpy(), ref.to_numpy(), rtol=0, atol=1e-12)
@@ -98,7 +98,7 @@ def test_takeoff_cost_strategies_and_bias_rms(truth):
     fixed, rule = (errors[errors.strategy == k][cols].to_numpy() for k in ("fixed", "rule"))
     np.testing.assert_array_equal(fixed, rule)
     true = assessment.assess(truth, cutoff=None)[cols]
-    noisy = cutoff_study.realisation(truth, 1).trial
+    noisy = cutoff_study.realisation(truth, seed=1).trial
     np.testing.assert_allclose(fixed[1], (cutoff_study.takeoff(noisy, fc) - true).to_numpy())
     cost = cutoff_study.bias_rms(errors)
     for v in cols:  # RMS^2 = bias^2 + (population) variance
@@ -111,7 +111,7 @@ def test_choose_cutoff(truth):
     t = np.arange(300) / 100.0
     x = np.sin(2 * np.pi * 2.0 * t)
     assert 1.5 <= cutoff_study.choose_cutoff(x, 100.0, "spectrum") <= 2.5
-    raw = cutoff_study.realisation(truth, 0).raw[:, 0]
+    raw = cutoff_study.realisation(truth, seed=0).raw[:, 0]
     # the sign-change count of a real record does not reach (n - 1)/2 below 3 Hz
     assert np.isnan(cutoff_study.choose_cutoff(raw, truth.fps, "sign_changes", grid=[1.0, 2.0]))
 
@@ -124,7 +124,7 @@ def test_choose_cutoff(truth):
         (lambda: cutoff_study.choose_cutoff(np.zeros(50), -1.0, "gcv"), "fs"),
         (lambda: cutoff_study.rms_errors(np.zeros(20), np.zeros(20), 100.0, 50.0), "cutoff"),
         (lambda: cutoff_study.rms_errors(np.zeros(20), np.zeros(21), 100.0, 6.0), "truth"),
-        (lambda: cutoff_study.realisation("trial2", 0), "truth"),
+        (lambda: cutoff_study.realisation("trial2", seed=0), "truth"),
         (lambda: cutoff_study.bias_rms(pd.DataFrame({"strategy": []})), "errors"),
     ],
 )
@@ -135,7 +135,7 @@ def test_bad_input_names_the_parameter(call, name):
 
 def test_bad_input_with_a_trial(truth):
     with pytest.raises(ValueError, match="seed"):
-        cutoff_study.realisation(truth, 1.5)
+        cutoff_study.realisation(truth, seed=1.5)
     with pytest.raises(ValueError, match="methods"):
         cutoff_study.selector_study(truth, [0], oracle_grid=GRID, methods=("eyeball",))
     with pytest.raises(ValueError, match="cutoffs"):

@@ -3,8 +3,9 @@
 Definitions (Gervais 1986, Table III.1 and Fig III.6), with the choices the text leaves open:
 
 * The generalized coordinates are smoothed over the **whole film** with the dual-pass
-  Butterworth filter and differentiated by central differences, as the thesis did; the CM and
-  the angular momentum are computed from the smoothed coordinates and the body model.
+  Butterworth filter and differentiated by central differences, as the thesis did
+  (:func:`vaultlib.smoothing.smooth_trial`, every angle unwrapped); the CM and the angular
+  momentum are computed from the smoothed coordinates and the body model.
 * "At horse contact" is the row of the ``hand_contact`` event (first frame with the hands on
   the horse); "on leaving" is the row of the ``takeoff`` event (first frame of the postflight).
 * THC = (takeoff - hand_contact) / fps and TPSF = (landing - takeoff) / fps.
@@ -31,7 +32,7 @@ from vaultlib import kinematics
 from vaultlib.constants import DISTANCE_REQUIRED, HIP_HEIGHT_REQUIRED
 from vaultlib.film import Trial, body_for
 from vaultlib.segments import BodyModel
-from vaultlib.smoothing import butterworth, central_difference
+from vaultlib.smoothing import smooth_trial
 
 VARIABLES = (
     "THC", "TPSF", "HCMTO", "HCM", "HJGD", "DPSF", "DJGD", "HVHC", "VVHC", "HVTO", "VVTO",
@@ -48,7 +49,9 @@ HIP = 3  # index of the hip among the joints
 
 @dataclass(frozen=True)
 class Smoothed:
-    """Smoothed generalized coordinates of a trial and what follows from them.
+    """A trial's smoothed coordinates and the CM, angular momentum and joints that follow.
+
+    The coordinates are those of :func:`vaultlib.smoothing.smooth_trial`.
 
     Attributes
     ----------
@@ -77,7 +80,7 @@ class Smoothed:
 def smooth(
     trial: Trial, *, cutoff: float | None = 6.0, body: BodyModel | None = None, order: int = 2
 ) -> Smoothed:
-    """Smooth a trial's generalized coordinates and compute CM and angular momentum.
+    """:func:`vaultlib.smoothing.smooth_trial`, then the CM and angular momentum of the body.
 
     Parameters
     ----------
@@ -91,19 +94,12 @@ def smooth(
         Order of each pass (the thesis: 2).
     """
     body = body_for(trial) if body is None else body
-    q = kinematics.joints_to_q(trial.joints)
-    # Relative angles come wrapped to (-pi, pi]; a tucked hip can pass pi, and a wrapped jump
-    # would ring through the filter: unwrap them along time as x3 already is.
-    q[:, 3:] = np.unwrap(q[:, 3:], axis=0)
-    if cutoff is not None:
-        q = butterworth(q, trial.fps, cutoff, order=order)
-    dt = 1.0 / trial.fps
-    qdot = central_difference(q, dt)
-    qddot = central_difference(q, dt, order=2)
+    s = smooth_trial(trial, cutoff=cutoff, order=order)
+    q, qdot = s.q, s.qdot
     return Smoothed(
         q=q,
         qdot=qdot,
-        qddot=qddot,
+        qddot=s.qddot,
         cm=kinematics.center_of_mass(q, body),
         cm_velocity=kinematics.center_of_mass_velocity(q, qdot, body),
         angular_momentum=kinematics.angular_momentum(q, qdot, body),

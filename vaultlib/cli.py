@@ -160,7 +160,7 @@ def _import(args) -> int:
         trial = importers.import_trial(
             args.export,
             format=args.format,
-            joints=dict(args.joint) or None,
+            mapping=dict(args.joint) or None,
             fps=args.fps,
             units=units,
             scale=scale,

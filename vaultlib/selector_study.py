@@ -3,14 +3,14 @@
 The study of the book's Chapter 3 on a trial with known noise-free truth (the synthetic
 reconstruction): digitize the truth again with the error model of
 :mod:`vaultlib.synthetic.noise` (seed ``s`` draws realisation ``s``), let each selector of
-:mod:`vaultlib.smoothing.cutoff` choose a cut-off for every generalized coordinate x1..x7 from the
-raw
-record alone, and compare the RMS error at that cut-off with the error at the *oracle* cut-off
-(the best of a grid, :func:`vaultlib.smoothing.error_against_truth`). :func:`takeoff_cost`
-measures the take-off variables (HVTO, VVTO, AMPSF of :func:`vaultlib.assessment.assess`) with
-a cut-off per coordinate. The filter is the thesis's (dual-pass second-order Butterworth,
-:func:`vaultlib.smoothing.butterworth`); derivatives are central differences. Inputs are never
-modified.
+:mod:`vaultlib.smoothing.cutoff` choose a cut-off for every generalized coordinate x1..x7 from
+the raw record alone, and compare the RMS error at that cut-off with the error at the *oracle*
+cut-off (the best of a grid, :func:`vaultlib.smoothing.error_against_truth`).
+:func:`takeoff_cost` measures the take-off variables (HVTO, VVTO, AMPSF of
+:func:`vaultlib.assessment.assess`) with a cut-off per coordinate. The coordinates are those of
+:func:`vaultlib.smoothing.smooth_trial` (every angle unwrapped); the filter is the thesis's
+(dual-pass second-order Butterworth, :func:`vaultlib.smoothing.butterworth`); derivatives are
+central differences. Inputs are never modified.
 """
 
 from __future__ import annotations
@@ -25,6 +25,7 @@ import pandas as pd
 from vaultlib import assessment, kinematics
 from vaultlib.film import Trial, body_for
 from vaultlib.smoothing import filters as smoothing
+from vaultlib.smoothing import smooth_trial
 from vaultlib.smoothing.cutoff import METHODS, select_cutoff
 from vaultlib.smoothing.explorer_data import COORDINATES, DERIVATIVES, ExplorerData
 from vaultlib.smoothing.truth import error_against_truth
@@ -78,14 +79,14 @@ class Realisation(NamedTuple):
     true: np.ndarray
 
 
-def realisation(truth: Trial, /, seed: int, **noise) -> Realisation:
+def realisation(truth: Trial, /, *, seed: int, **noise) -> Realisation:
     """Digitize a noise-free trial with the error model, drawing with ``default_rng(seed)``.
 
     Parameters
     ----------
     truth : Trial
         Noise-free trial (joints in m).
-    seed : int
+    seed : int, keyword-only
         Seed of the generator; the same seed gives the same realisation.
     **noise
         Options of :func:`vaultlib.synthetic.noise.digitize` (``precision``, ``total``, ...).
@@ -189,7 +190,7 @@ def selector_study(
     Parameters
     ----------
     truth : Trial
-        Noise-free trial; realisation ``s`` is :func:`realisation` ``(truth, s)``.
+        Noise-free trial; realisation ``s`` is :func:`realisation` ``(truth, seed=s)``.
     seeds : iterable of int
         Seeds of the realisations (may be empty: empty tables).
     oracle_grid : array_like, shape (m,), keyword-only
@@ -215,7 +216,7 @@ def selector_study(
     labels = [*methods, *(f"{f:g} Hz" for f in fixed)]
     rows, chosen = [], {}
     for seed in seeds:
-        _, raw, true = realisation(truth, seed, **(noise or {}))
+        _, raw, true = realisation(truth, seed=seed, **(noise or {}))
         fs = truth.fps
         best = [error_against_truth(raw, true, fs, oracle_grid, derivative=n)
                 for n in range(3)]  # fmt: skip
@@ -246,19 +247,17 @@ def takeoff(trial: Trial, /, cutoffs) -> pd.Series:
     -------
     pandas.Series
         Indexed by :data:`TAKEOFF`, measured as :func:`vaultlib.assessment.assess` does:
-        the coordinates (angles unwrapped) are smoothed, the joints rebuilt from them with
-        the trial's body model, and assessed without further smoothing. With one cut-off for
-        all coordinates it equals ``assess(trial, cutoff=f)`` (while no relative angle crosses
-        +-pi, where ``assess`` does not unwrap).
+        the coordinates are smoothed (:func:`vaultlib.smoothing.smooth_trial`, angles
+        unwrapped), the joints rebuilt from them with the trial's body model, and assessed
+        without further smoothing. With one cut-off for all coordinates it equals
+        ``assess(trial, cutoff=f)`` up to the rounding of the rebuilt joints.
     """
     fc = np.asarray(cutoffs, dtype=float)
     if fc.shape != (len(COORDINATES),):
         raise ValueError(f"cutoffs must have shape ({len(COORDINATES)},), got {fc.shape}")
     if not np.all(np.isfinite(fc)):
         return pd.Series(np.nan, index=list(TAKEOFF), name=trial.name)
-    q = kinematics.joints_to_q(trial.joints)
-    q[:, 2:] = np.unwrap(q[:, 2:], axis=0)
-    q = np.column_stack([smoothing.butterworth(q[:, k], trial.fps, f) for k, f in enumerate(fc)])
+    q = smooth_trial(trial, cutoff=fc).q
     rebuilt = dataclasses.replace(trial, joints=kinematics.q_to_joints(q, body_for(trial)))
     return assessment.assess(rebuilt, cutoff=None)[list(TAKEOFF)]
 
@@ -291,7 +290,7 @@ def takeoff_cost(
         :data:`TAKEOFF`, one row per strategy and seed, strategies in the given order.
     """
     true_state = assessment.assess(truth, cutoff=None)[list(TAKEOFF)]
-    trials = {s: realisation(truth, s, **(noise or {})).trial for s in seeds}
+    trials = {s: realisation(truth, seed=s, **(noise or {})).trial for s in seeds}
     rows = []
     for name, rule in strategies.items():
         for seed, noisy in trials.items():

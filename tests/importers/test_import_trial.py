@@ -101,10 +101,29 @@ def test_unmapped_joint_lists_the_available_names(tmp_path, motion):
     path = write_kinovea(tmp_path / "m.csv", t, joints, names)
     with pytest.raises(TrialFormatError, match=r"cannot map joint\(s\) knee.*'Gymnaste/P5'"):
         importers.import_trial(path, units="m")
-    trial = importers.import_trial(path, units="m", joints={"Gymnaste/P5": "knee"})
+    trial = importers.import_trial(path, units="m", mapping={"Gymnaste/P5": "knee"})
     np.testing.assert_allclose(trial.joints, joints, atol=5e-7)  # 6 decimals of m
-    with pytest.raises(TrialFormatError, match="no point named 'P6'.*point names are"):
-        importers.import_trial(path, units="m", joints={"knee": "P6"})
+    with pytest.raises(TrialFormatError, match="mapping: no point named 'P6'.*point names are"):
+        importers.import_trial(path, units="m", mapping={"knee": "P6"})
+    with pytest.raises(ValueError, match="mapping: unknown joint 'kne'.*did you mean 'knee'"):
+        importers.import_trial(path, units="m", mapping={"kne": "Gymnaste/P5"})
+
+
+def test_joints_is_a_deprecated_alias_of_mapping(tmp_path, motion):
+    t, joints, _ = motion
+    names = ("Wrist", "Elbow", "Shoulder", "Hip", "P5", "Ankle")
+    path = write_kinovea(tmp_path / "a.csv", t, joints, names)
+    mapping = {"Gymnaste/P5": "knee"}
+    new = importers.import_trial(path, units="m", mapping=mapping)
+    with pytest.warns(DeprecationWarning, match="mapping="):
+        old = importers.import_trial(path, units="m", joints=mapping)
+    np.testing.assert_array_equal(old.joints, new.joints)
+    assert old.meta["import"] == new.meta["import"]
+    with pytest.raises(TypeError, match="mapping= only"):
+        importers.import_trial(path, units="m", mapping=mapping, joints=mapping)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", DeprecationWarning)  # the new keyword warns of nothing
+        importers.import_trial(path, units="m", mapping=mapping)
 
 
 def test_french_and_english_names_are_suggested_left_side_first():
@@ -185,7 +204,7 @@ def test_dltdv_pixels_y_down_with_nan(tmp_path, motion):
     path.write_text("\n".join([head] + body) + "\n", encoding="utf-8")
     mapping = dict(zip(("wrist", "elbow", "shoulder", "hip", "knee", "ankle"),
                        [f"pt{k}" for k in range(1, 7)], strict=True))  # fmt: skip
-    opts = dict(fps=FPS, joints=mapping, scale=SCALE, origin=ORIGIN_PX)
+    opts = dict(fps=FPS, mapping=mapping, scale=SCALE, origin=ORIGIN_PX)
     with pytest.raises(TrialFormatError, match="y_down=True"):
         importers.import_trial(path, **opts)
     with pytest.raises(TrialFormatError, match=r"elbow \('pt2'\): frames 31"):

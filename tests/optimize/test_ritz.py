@@ -1,5 +1,4 @@
-"""Tests of vaultlib.optimize.ritz: polynomial trajectories, least-squares fits and Gauss-Legendre
-rules."""
+"""Tests of vaultlib.optimize.ritz: polynomial trajectories, least-squares fits, Gauss-Legendre."""
 
 from __future__ import annotations
 
@@ -72,8 +71,10 @@ def test_evaluate_derivatives(seed):
 def test_gauss_legendre_exact_to_degree_7(t_c, degree, seed):
     c = np.random.default_rng(seed).normal(0, 1, degree + 1)
     exact = nppoly_integral(c, t_c)
-    got = ritz.impulse(lambda t: np.polynomial.polynomial.polyval(t, c), t_c, n=4)
-    assert got == pytest.approx(exact, rel=1e-12, abs=1e-12)
+    nodes, weights = ritz.gauss_legendre(t_c, n=4)
+    f = np.polynomial.polynomial.polyval(nodes, c)
+    assert ritz.quadrature(f, t_c, n=4) == pytest.approx(exact, rel=1e-12, abs=1e-12)
+    assert weights @ f == pytest.approx(exact, rel=1e-12, abs=1e-12)
 
 
 def nppoly_integral(c: np.ndarray, t_c: float) -> float:
@@ -85,17 +86,46 @@ def nppoly_integral(c: np.ndarray, t_c: float) -> float:
 def test_gauss_legendre_not_exact_beyond_degree_7():
     t_c = 0.2
     exact = t_c**9 / 9
-    assert ritz.impulse(lambda t: t**8, t_c) != pytest.approx(exact, rel=1e-6)
     nodes, weights = ritz.gauss_legendre(t_c)
+    assert ritz.quadrature(nodes**8, t_c) != pytest.approx(exact, rel=1e-6)
     assert np.all((nodes > 0) & (nodes < t_c)) and weights.sum() == pytest.approx(t_c)
 
 
-def test_impulse_of_generalized_forces_shape():
+def test_quadrature_of_accelerations_is_the_change_of_rates():
     coefs = _coefs(5)
-    got = ritz.impulse(lambda t: ritz.evaluate(coefs, t)[2], 0.2)  # integral of qddot
+    nodes, _ = ritz.gauss_legendre(0.2)
+    got = ritz.quadrature(ritz.evaluate(coefs, nodes)[2], 0.2)  # integral of qddot, (7,)
     _, qd_end, _ = ritz.evaluate(coefs, 0.2)
     # qddot is a cubic: the quadrature gives exactly the change of the rates
     np.testing.assert_allclose(got, qd_end - coefs[:, 1], rtol=1e-10)
+
+
+def test_population_rule_and_quadrature_are_the_single_ones_row_by_row():
+    t_c = np.array([0.15, 0.2, 0.25])
+    nodes, weights = ritz.gauss_legendre(t_c, n=5)
+    assert nodes.shape == weights.shape == (3, 5)
+    values = np.stack([np.cos(np.outer(nd, [1.0, 2.0])) for nd in nodes])  # (3, 5, 2)
+    many = ritz.quadrature(values, t_c, n=5)
+    assert many.shape == (3, 2)
+    for i, tc in enumerate(t_c):
+        one_nodes, one_weights = ritz.gauss_legendre(tc, n=5)
+        np.testing.assert_array_equal(one_nodes, nodes[i])
+        np.testing.assert_array_equal(one_weights, weights[i])
+        exact = np.sin(np.array([1.0, 2.0]) * tc) / [1.0, 2.0]  # integral of cos(a t)
+        np.testing.assert_allclose(many[i], exact, rtol=1e-9)
+        np.testing.assert_allclose(ritz.quadrature(values[i], tc, n=5), many[i], rtol=1e-15)
+
+
+def test_population_evaluation_agrees_with_one_trajectory_at_a_time():
+    coefs = np.stack([_coefs(s) for s in (7, 8)])  # (2, 7, 6)
+    times = np.array([[0.0, 0.05, 0.1], [0.02, 0.1, 0.21]])
+    many = ritz.evaluate(coefs, times)
+    for a in many:
+        assert a.shape == (2, 3, 7)
+    for i in range(2):
+        # Horner (one trajectory) against sums of powers (a population): rounding only
+        for a, b in zip(many, ritz.evaluate(coefs[i], times[i]), strict=True):
+            np.testing.assert_allclose(a[i], b, rtol=1e-11, atol=1e-9 * np.abs(b).max())
 
 
 def test_implicit_points():
@@ -147,8 +177,14 @@ def test_bad_input():
         ritz.implicit_points(np.nan)
     with pytest.raises(ValueError, match="n must be a positive"):
         ritz.gauss_legendre(0.2, n=0)
-    with pytest.raises(ValueError, match="f must return time along axis 0"):
-        ritz.impulse(lambda t: np.zeros(3), 0.2)
+    with pytest.raises(TypeError):
+        ritz.gauss_legendre(0.2, 4)  # n is keyword-only
+    with pytest.raises(ValueError, match="time along the node axis"):
+        ritz.quadrature(np.zeros(3), 0.2)
+    with pytest.raises(ValueError, match="t_c must be a positive"):
+        ritz.gauss_legendre([0.2, -0.1])
+    with pytest.raises(ValueError, match="t must have shape \\(2, p\\)"):
+        ritz.evaluate(np.zeros((2, 7, 6)), np.zeros(3))
     with pytest.raises(ValueError, match="coefs must have shape \\(7, 6\\)"):
         ritz.pack(np.zeros((7, 5)), 0.2)
     with pytest.raises(ValueError, match="t_c must be a positive"):

@@ -1,11 +1,13 @@
 """Tests of vaultlib.optimize.starts, vaultlib.optimize and vaultlib.optimize.modern."""
 
 import dataclasses
+import inspect
 
 import numpy as np
 import pytest
 
 from vaultlib import thesis
+from vaultlib.complex import minimize_complex
 from vaultlib.optimize import implicit, reproduce_thesis, ritz
 from vaultlib.optimize import objective as ob
 from vaultlib.optimize.implicit import ProblemBounds
@@ -133,3 +135,17 @@ def test_slsqp_returns_feasible_improvement():
     assert implicit.violations(r.x, tol=1e-6) == []
     assert r.j_full < ob.objective(r.start.x)
     assert r.x.shape == (ritz.N_VARS,)
+
+
+@pytest.mark.parametrize(
+    ("function", "options"),
+    [
+        (reproduce_thesis, ("seed", "progress")),
+        (solve_modern, ("seed",)),
+        (fd_gradient, ("h",)),
+        (minimize_complex, ("seed",)),
+    ],
+)
+def test_options_are_keyword_only(function, options):
+    params = inspect.signature(function).parameters
+    assert all(params[o].kind is inspect.Parameter.KEYWORD_ONLY for o in options)

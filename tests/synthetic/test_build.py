@@ -17,10 +17,11 @@ from vaultlib.synthetic.flight import JointPlan, flight, rate_fade, smoothstep
 from vaultlib.synthetic.model import centroidal, chain_constants, complex_step_jacobian
 from vaultlib.synthetic.noise import (
     PRECISION_M,
+    SLOW_CUTOFF_HZ,
     TOTAL_M,
     digitize,
     residual_sign_changes,
-    sign_changes,
+    slow_gain,
 )
 
 DATA = Path(__file__).resolve().parents[2] / "data" / "trials"
@@ -214,7 +215,27 @@ def test_digitize_is_reproducible_and_does_not_mutate():
     a = digitize(x, np.random.default_rng(5))
     b = digitize(x, np.random.default_rng(5))
     assert np.array_equal(a, b) and not np.any(x)
-    assert sign_changes([1, -1, 0, -2, 3]) == 2
+
+
+def test_digitize_draws_what_scipys_dual_pass_butterworth_draws_bit_for_bit():
+    """The committed trials were drawn with sosfiltfilt(butter(2, fc, fs)) on the (n, 6, 2)
+    array; the shared vaultlib.smoothing.butterworth must give the same bits, so that
+    ``python -m vaultlib.synthetic`` rewrites data/trials unchanged."""
+    from scipy.signal import butter, sosfiltfilt
+
+    n, pad, fs = 60, 200, 100.0
+    x = np.random.default_rng(2).normal(size=(n, 6, 2))
+    rng = np.random.default_rng(9)
+    white = rng.normal(0.0, PRECISION_M, size=x.shape)
+    raw = rng.normal(0.0, 1.0, size=(n + 2 * pad, 6, 2))
+    sos = butter(2, SLOW_CUTOFF_HZ, fs=fs, output="sos")
+    impulse = np.zeros(4 * pad + 1)
+    impulse[2 * pad] = 1.0
+    gain = np.sqrt((sosfiltfilt(sos, impulse, axis=0) ** 2).sum())
+    assert slow_gain(SLOW_CUTOFF_HZ, fs) == gain
+    slow = sosfiltfilt(sos, raw, axis=0)[pad : pad + n] / gain
+    expected = x + white + np.sqrt(TOTAL_M**2 - PRECISION_M**2) * slow
+    np.testing.assert_array_equal(digitize(x, np.random.default_rng(9), fs=fs), expected)
 
 
 # --- bad input ----------------------------------------------------------------------------------

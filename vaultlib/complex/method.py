@@ -31,8 +31,8 @@ def minimize_complex(
     bounds,
     constraints: Callable | None = None,
     x0=None,
-    seed: int | np.random.Generator = 0,
     *,
+    seed: int | np.random.Generator = 0,
     k: int | None = None,
     alpha: float = 1.3,
     beta: float = 1e-6,
@@ -61,7 +61,7 @@ def minimize_complex(
         Feasible first vertex. It is never clipped: a point outside ``bounds`` or violating
         ``constraints`` raises ValueError. If None, points are drawn uniformly in the bounds
         (in blocks of 100 from the seeded generator) until one is feasible, at most 10 000.
-    seed : int or numpy.random.Generator
+    seed : int or numpy.random.Generator, keyword-only
         Seed of ``numpy.random.default_rng`` for the random vertices; a Generator is used as
         is (and advanced).
     k : int, optional

@@ -3,9 +3,10 @@
 Every chapter starts here. :mod:`~vaultlib.film.trial` holds the :class:`Trial` (SI units, time
 along axis 0) and :func:`body_for`; :mod:`~vaultlib.film.io` reads and writes the CSV + JSON
 pair (:func:`load_trial`, :func:`save_trial`, the trial directory of :func:`data_dir`);
-:mod:`~vaultlib.film.csv_table` parses the CSV table and :mod:`~vaultlib.film.checks` holds the
-checks and the :class:`TrialFormatError` every reader raises. The importers of tool exports
-(:mod:`vaultlib.importers`) build on these.
+:mod:`~vaultlib.film.csv_table` parses the CSV table, :mod:`~vaultlib.film.units` converts
+coordinates to metres (:func:`~vaultlib.film.units.to_metres`, the one SI conversion) and
+:mod:`~vaultlib.film.checks` holds the checks and the :class:`TrialFormatError` every reader
+raises. The importers of tool exports (:mod:`vaultlib.importers`) build on these.
 """
 
 from vaultlib.film.checks import FORMAT, TrialFormatError

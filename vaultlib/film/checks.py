@@ -23,7 +23,6 @@ KEY_ORDER = (
 )  # fmt: skip
 EXTRA_KEYS = ("converted_from", "gaps_filled")  # written by the loader, kept by the writer
 EVENT_NAMES = ("hand_contact", "takeoff", "landing")
-PHASE_NAMES = ("preflight", "contact", "postflight")
 
 MAX_COORDINATE_M = 20.0  # larger |x| or |y| (m) means the units are wrong: a vault spans ~10 m
 BODY_LENGTH_RANGE_M = (0.5, 3.0)  # plausible wrist-to-ankle chain length (m), summed segments

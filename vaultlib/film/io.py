@@ -20,9 +20,10 @@ from pathlib import Path
 import numpy as np
 
 from vaultlib.film import checks
-from vaultlib.film.checks import EVENT_NAMES, FORMAT, KEY_ORDER, UNITS, TrialFormatError
+from vaultlib.film.checks import EVENT_NAMES, FORMAT, KEY_ORDER, TrialFormatError
 from vaultlib.film.csv_table import COLUMNS, _read_csv, interpolate_gaps
 from vaultlib.film.trial import Trial
+from vaultlib.film.units import to_metres
 
 ENV_VAR = "VAULTBOOK_DATA"
 LOADER_KEYS = ("source",)  # added by load_trial, not written back by save_trial
@@ -278,7 +279,8 @@ def load_trial(
     -----
     Coordinates in units u are converted as x_m = s (x_u - o_x), y_m = +-s (y_u - o_y), with
     s the metres per unit (``scale_m_per_unit`` for pixels), o the ``origin`` and the minus
-    sign when ``y_down`` is true. The files are only read.
+    sign when ``y_down`` is true (:func:`vaultlib.film.units.to_metres`). The files are only
+    read.
     """
     json_path, csv_path, raw_meta = _resolve(path)
     checks.check_meta(raw_meta, source=str(json_path))
@@ -291,12 +293,10 @@ def load_trial(
         raw, frames, time, fill_gaps, source=source, first_line=first_line
     )
     units = raw_meta["units"]
-    scale = UNITS[units] if units != "pixel" else float(raw_meta["scale_m_per_unit"])
     origin = np.asarray(raw_meta.get("origin") or [0.0, 0.0], dtype=float)
     y_down = bool(raw_meta.get("y_down"))
-    joints = (raw.reshape(-1, 6, 2) - origin) * scale
-    if y_down:
-        joints[..., 1] *= -1.0
+    scale = raw_meta.get("scale_m_per_unit")
+    joints = to_metres(raw, units, scale=scale, origin=origin, y_down=y_down)
     rows = _check_arrays(
         frames,
         time,

@@ -2,16 +2,17 @@
 
 ``import_trial(path, ...)`` reads a Kinovea, Tracker, DLTdv or DeepLabCut export
 (:mod:`vaultlib.importers.formats`), maps the tool's point names to the six joints, converts to
-metres with the units, scale and origin given, reports gaps (or fills them when asked), takes
-the events given or suggests them (:func:`vaultlib.importers.events.suggest_events`), and runs the
-same
-checks as :func:`vaultlib.film.load_trial`. Nothing is guessed: a file that does not state its
-units needs ``units=``, pixels need ``scale=``, a joint that no point name matches needs
-``joints=``. Write the result with :func:`vaultlib.film.save_trial`.
+metres with the units, scale and origin given (:func:`vaultlib.film.units.to_metres`), reports
+gaps (or fills them when asked), takes the events given or suggests them
+(:func:`vaultlib.importers.events.suggest_events`), and runs the same checks as
+:func:`vaultlib.film.load_trial`. Nothing is guessed: a file that does not state its units needs
+``units=``, pixels need ``scale=``, a joint that no point name matches needs ``mapping=``. Write
+the result with :func:`vaultlib.film.save_trial`.
 """
 
 from __future__ import annotations
 
+import warnings
 from pathlib import Path
 
 import numpy as np
@@ -20,6 +21,7 @@ from vaultlib import film
 from vaultlib.film import checks
 from vaultlib.film.checks import EVENT_NAMES, FORMAT, FROM_FILM, UNITS, TrialFormatError
 from vaultlib.film.csv_table import interpolate_gaps
+from vaultlib.film.units import to_metres
 from vaultlib.importers import events as events_mod
 from vaultlib.importers import formats as fmt
 from vaultlib.importers import kinovea
@@ -121,7 +123,7 @@ def import_trial(
     path,
     *,
     format: str = "auto",
-    joints: dict | None = None,
+    mapping: dict | None = None,
     fps: float | None = None,
     units: str | None = None,
     scale: float | None = None,
@@ -138,6 +140,7 @@ def import_trial(
     camera: int = 1,
     min_phase_frames: int = 6,
     event_options: dict | None = None,
+    joints: dict | None = None,
 ) -> film.Trial:
     """Read a digitizing tool's export as a trial in SI units, refusing anything doubtful.
 
@@ -146,7 +149,7 @@ def import_trial(
     path : path-like
         The export file.
     format : {"auto", "kinovea", "tracker", "dltdv", "deeplabcut"}, keyword-only
-    joints : dict, keyword-only
+    mapping : dict, keyword-only
         The tool's point names -> joint names (``{"Main": "wrist", ...}``), or joint -> point
         name; joints left out are suggested by :func:`suggest_mapping`.
     fps : float, keyword-only
@@ -182,23 +185,37 @@ def import_trial(
     event_options : dict, keyword-only
         Options for :func:`vaultlib.importers.events.suggest_events` (``cutoff``,
         ``speed_threshold``...).
+    joints : dict, keyword-only
+        Deprecated alias of ``mapping`` (a DeprecationWarning; removed in the next release).
+        Giving both is a TypeError.
 
     Returns
     -------
     Trial
         As :func:`vaultlib.film.load_trial` returns it; ``meta["import"]`` records the tool,
-        the file, the mapping and how the events were found.
+        the file, the mapping (under ``"joints"``: joint -> point name) and how the events
+        were found.
 
     Raises
     ------
     FileNotFoundError, TrialFormatError, ValueError
         With a message naming the file and what to pass or fix.
     """
+    if joints is not None:
+        if mapping is not None:
+            raise TypeError("import_trial: pass mapping= only (joints= is its deprecated alias)")
+        warnings.warn(
+            "import_trial(joints=...) is deprecated and will be removed in the next release: "
+            "pass the same dict as mapping=",
+            DeprecationWarning,
+            stacklevel=2,
+        )
+        mapping = joints
     path = Path(path)
     tracks = read_tracks(path, format=format, time_unit=time_unit, fps=fps,
                          likelihood=likelihood, camera=camera)  # fmt: skip
     source = tracks.source
-    mapping = resolve_mapping(tracks.names, joints, source)
+    mapping = resolve_mapping(tracks.names, mapping, source)
     if fps is None:
         if tracks.time is None or len(tracks.time) < 2:
             raise TrialFormatError(
@@ -215,11 +232,9 @@ def import_trial(
                 "scale_from_length(p1, p2, length_m) on a calibration rod or the horse "
                 "(command line: --scale or --scale-from X1,Y1,X2,Y2,METRES)"
             )
-        s = checks.check_positive_number(scale, source=source, key="scale", unit="m/pixel")
+        checks.check_positive_number(scale, source=source, key="scale", unit="m/pixel")
     elif scale is not None:
         raise ValueError(f"scale is for pixel coordinates only; units is {units!r}")
-    else:
-        s = UNITS[units]
     if y_down is None:
         y_down = tracks.y_down if tracks.y_down is not None else _default_y_down(tracks, source)
     origin = np.zeros(2) if origin is None else np.asarray(origin, dtype=float).reshape(2)
@@ -238,9 +253,7 @@ def import_trial(
     gaps = []
     if report:
         raw, gaps = interpolate_gaps(raw, frames, time, fill_gaps, source=source, first_line=None)
-    joints_m = (raw.reshape(-1, 6, 2) - origin) * s
-    if y_down:
-        joints_m[..., 1] *= -1.0
+    joints_m = to_metres(raw, units, scale=scale, origin=origin, y_down=y_down)
     checks.check_magnitude(joints_m, frames, source=source, units=units)
     checks.check_segments(joints_m, frames, source=source)
     body = body_model(mass or 1.0, checks.joint_distances(joints_m).mean(axis=0))

@@ -102,38 +102,38 @@ def suggest_mapping(names) -> dict[str, str]:
     return out
 
 
-def resolve_mapping(names: tuple, joints, source: str) -> dict[str, str]:
+def resolve_mapping(names: tuple, mapping, source: str) -> dict[str, str]:
     """Joint -> point name, from the user's mapping (either direction) and the suggestions."""
-    given = dict(joints or {})
+    given = dict(mapping or {})
     if given and not set(given) <= set(JOINT_NAMES) and set(given.values()) <= set(JOINT_NAMES):
         given = {v: k for k, v in given.items()}  # {tool name: joint} -> {joint: tool name}
     for joint, name in given.items():
         if joint not in JOINT_NAMES:
             raise ValueError(
-                f"joints: unknown joint {joint!r}{checks.closest(joint, JOINT_NAMES)}; the joints "
+                f"mapping: unknown joint {joint!r}{checks.closest(joint, JOINT_NAMES)}; the joints "
                 f"are {', '.join(JOINT_NAMES)}"
             )
         if name not in names:
             raise TrialFormatError(
-                f"{source}: joints: no point named {name!r} (for {joint})"
+                f"{source}: mapping: no point named {name!r} (for {joint})"
                 f"{checks.closest(name, names)}; the file's point names are: "
                 + ", ".join(map(repr, names))
             )
     with warnings.catch_warnings():
         if "wrist" in given:
             warnings.simplefilter("ignore")
-        mapping = {**suggest_mapping(names), **given}
-    missing = [j for j in JOINT_NAMES if j not in mapping]
+        resolved = {**suggest_mapping(names), **given}
+    missing = [j for j in JOINT_NAMES if j not in resolved]
     if missing:
         raise TrialFormatError(
             f"{source}: cannot map joint(s) {', '.join(missing)} to a point of the file; the "
-            f"file's point names are: {', '.join(map(repr, names))}. Pass joints="
+            f"file's point names are: {', '.join(map(repr, names))}. Pass mapping="
             "{'" + missing[0] + "': '<point name>', ...} (command line: --joint "
             f"{missing[0]}=NAME)"
         )
-    used = [mapping[j] for j in JOINT_NAMES]
+    used = [resolved[j] for j in JOINT_NAMES]
     for name in used:
         if used.count(name) > 1:
-            both = [j for j in JOINT_NAMES if mapping[j] == name]
+            both = [j for j in JOINT_NAMES if resolved[j] == name]
             raise TrialFormatError(f"{source}: point {name!r} is mapped to {both}: one joint each")
-    return mapping
+    return resolved

@@ -20,8 +20,8 @@ list of :class:`vaultlib.film.Trial` this module derives:
   r = mean of (horse end - CM x at take-off) when the trials carry ``meta["horse"]["end_x_m"]``.
 
 Coordinates are smoothed by a dual-pass 2nd-order Butterworth at ``cutoff`` Hz over the whole
-trial (``cutoff=None``: no smoothing), and differentiated by central differences within the
-contact phase only.
+trial, every angle unwrapped (:func:`vaultlib.smoothing.smooth_trial`; ``cutoff=None``: no
+smoothing), and differentiated by central differences within each phase only.
 """
 
 from __future__ import annotations
@@ -71,8 +71,7 @@ class IndividualBounds:
 
 
 def _smoothed_q(trial: Trial, cutoff: float | None) -> np.ndarray:
-    q = kinematics.joints_to_q(trial.joints)
-    return q if cutoff is None else smoothing.butterworth(q, fs=trial.fps, cutoff=cutoff)
+    return smoothing.smooth_trial(trial, cutoff=cutoff).q
 
 
 def contact_extrema(trial: Trial, *, cutoff: float | None = 6.0):
@@ -81,8 +80,8 @@ def contact_extrema(trial: Trial, *, cutoff: float | None = 6.0):
     if len(q) < 3:
         raise ValueError(f"trial {trial.name!r}: contact phase has {len(q)} frames, need >= 3")
     dt = 1.0 / trial.fps
-    qd = np.gradient(q, dt, axis=0, edge_order=2)
-    qdd = np.gradient(qd, dt, axis=0, edge_order=2)
+    qd = smoothing.central_difference(q, dt)
+    qdd = smoothing.central_difference(qd, dt)  # the rate of the rate, within the phase
     s = np.stack([q, qd, qdd])  # (3, n, 7)
     return s.min(axis=1), s.max(axis=1)
 
@@ -114,7 +113,7 @@ def _preflight_velocity(trial: Trial, body) -> np.ndarray:
 
 def _phase_mean_am(trial: Trial, rows, cutoff, body) -> float:
     q = _smoothed_q(trial, cutoff)[rows]  # differentiated within the phase only
-    qd = np.gradient(q, 1.0 / trial.fps, axis=0, edge_order=2)
+    qd = smoothing.central_difference(q, 1.0 / trial.fps)
     return float(kinematics.angular_momentum(q, qd, body).mean())
 
 

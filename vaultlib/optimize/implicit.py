@@ -82,11 +82,9 @@ def _where(name: str, idx) -> str:
 
 def implicit_values(x) -> np.ndarray:
     """Positions, velocities, accelerations at 0.25..1.0 t_c, shape (m, 3, 7, 4) or (3, 7, 4)."""
-    from vaultlib.optimize.objective import polynomial_states
-
     x = np.asarray(x, dtype=float)
     coefs, t_c = ritz.unpack(np.atleast_2d(x))
-    states = polynomial_states(coefs, t_c[:, None] * FRACTIONS)  # 3 x (m, 4, 7)
+    states = ritz.evaluate(coefs, t_c[:, None] * FRACTIONS)  # 3 x (m, 4, 7)
     v = np.stack(states, axis=1).transpose(0, 1, 3, 2)  # (m, 3, 7, 4)
     return v[0] if x.ndim == 1 else v
 

@@ -77,8 +77,8 @@ def _gradient_solve(method, fun, cons, z0, maxiter):
 def solve_modern(
     method: str = "slsqp",
     formulation: str = "as_printed",
-    seed: int = 0,
     *,
+    seed: int = 0,
     objective: str = "full",
     start: StartPoint | None = None,
     bounds: ProblemBounds | None = None,
@@ -93,13 +93,12 @@ def solve_modern(
     ----------
     method : {"slsqp", "trust-constr", "differential_evolution"}
     formulation : {"as_printed", "physical"}
-    seed : int
+    seed : int, keyword-only
         Seed of differential_evolution (the gradient solvers are deterministic).
     objective : {"full", "penalties"}, keyword-only
     start : StartPoint, optional
-        Default :func:`vaultlib.optimize.starts.feasible_start` at the largest t_c; DE puts it in
-        its
-        initial population.
+        Default :func:`vaultlib.optimize.starts.feasible_start` at the largest t_c; DE puts it
+        in its initial population.
     bounds, inputs, body : optional
         Default: the thesis's tables and body.
     maxiter : int, optional

@@ -1,12 +1,11 @@
 """The push-off objective of the thesis (Gervais 1986, eqs 18-34) and its implicit constraints.
 
 The 43 variables x = (42 quintic coefficients, t_c) of :mod:`vaultlib.optimize.ritz` describe the
-horse
-contact. From them this module computes the take-off state (the polynomials at t = t_c), the
+horse contact. From them this module computes the take-off state (the polynomials at t = t_c), the
 impulses of the generalized forces (4-point Gauss-Legendre quadrature of
 :func:`vaultlib.mechanics.inverse_dynamics`), the take-off velocities, the postflight height and
-distance of the CM, the angular momentum, the four penalties and eq 34. Every function takes
-one point (43,) or a population (m, 43) and returns scalars or arrays (m,) accordingly.
+distance of the CM, the angular momentum, the four penalties and eq 34. Every function takes one
+point (43,) or a population (m, 43) and returns scalars or arrays (m,) accordingly.
 
 Two readings of the impulse equations (REPRODUCTION-NOTES §5, §9), ``formulation=``:
 
@@ -30,7 +29,7 @@ the value that makes the published table consistent (REPRODUCTION-NOTES §4).
 
 from __future__ import annotations
 
-from dataclasses import dataclass, fields
+from dataclasses import dataclass
 from functools import lru_cache
 
 import numpy as np
@@ -43,7 +42,6 @@ from vaultlib.segments import BodyModel, thesis_body
 
 FORMULATIONS = ("as_printed", "physical")
 N_GAUSS = 4  # quadrature nodes (thesis, "four-point Gaussian Quadrature")
-IMPLICIT_KINDS = thesis.IMPLICIT_KINDS  # position, velocity, acceleration
 
 
 @dataclass(frozen=True)
@@ -115,32 +113,6 @@ def _population(x) -> tuple[np.ndarray, np.ndarray, bool]:
     return coefs, t_c, single
 
 
-def polynomial_states(coefs, times) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """q, qdot, qddot of a population of quintics at per-member times.
-
-    Parameters
-    ----------
-    coefs : array_like, shape (m, 7, 6)
-        Coefficients (row = coordinate, column = power), see :mod:`vaultlib.optimize.ritz`.
-    times : array_like, shape (m, p)
-        Times from hand contact (s), p per member.
-
-    Returns
-    -------
-    q, qdot, qddot : ndarray, each shape (m, p, 7)
-    """
-    c = np.asarray(coefs, dtype=float)
-    t = np.asarray(times, dtype=float)
-    k = np.arange(c.shape[-1])
-    tp = t[..., None] ** k  # (m, p, 6): t^j
-    q = np.einsum("mpj,mij->mpi", tp, c)
-    tp1 = np.concatenate([np.zeros_like(tp[..., :1]), tp[..., :-1]], -1)  # t^(j-1)
-    qd = np.einsum("mpj,mij->mpi", tp1 * k, c)
-    tp2 = np.concatenate([np.zeros_like(tp[..., :2]), tp[..., :-2]], -1)  # t^(j-2)
-    qdd = np.einsum("mpj,mij->mpi", tp2 * k * (k - 1), c)
-    return q, qd, qdd
-
-
 def root_forces(q, qdot, qddot, body: BodyModel) -> np.ndarray:
     """Generalized forces F_x1, F_x2 (N) and F_x3 (N m) of the root coordinates, shape (n, 3).
 
@@ -172,24 +144,20 @@ def root_forces(q, qdot, qddot, body: BodyModel) -> np.ndarray:
     return np.column_stack([f1, f2, f3])
 
 
-_GAUSS = np.polynomial.legendre.leggauss(N_GAUSS)
-
-
 def impulses(coefs, t_c, body: BodyModel, *, n: int = N_GAUSS) -> np.ndarray:
     """Integrals over [0, t_c] of F_x1, F_x2, F_x3 (N s, N s, N m s), shape (m, 3).
 
-    n-point Gauss-Legendre quadrature (4 in the thesis;
-    :func:`vaultlib.optimize.ritz.gauss_legendre`'s
-    rule) of :func:`root_forces` on the polynomial trajectories; coefs (m, 7, 6), t_c (m,).
-    The forces are not polynomials of t (they contain sines and cosines of the angles), so
-    four points are not exact: the error grows with the coefficients' high-order terms.
+    n-point Gauss-Legendre quadrature (4 in the thesis; :func:`vaultlib.optimize.ritz.quadrature`
+    at the nodes of :func:`vaultlib.optimize.ritz.gauss_legendre`) of :func:`root_forces` on the
+    polynomial trajectories; coefs (m, 7, 6), t_c (m,). The forces are not polynomials of t
+    (they contain sines and cosines of the angles), so four points are not exact: the error
+    grows with the coefficients' high-order terms.
     """
     t_c = np.asarray(t_c, dtype=float)
-    u, w = _GAUSS if n == N_GAUSS else np.polynomial.legendre.leggauss(n)
-    nodes = 0.5 * t_c[:, None] * (u + 1.0)  # (m, n)
-    q, qd, qdd = polynomial_states(coefs, nodes)
+    nodes, _ = ritz.gauss_legendre(t_c, n=n)  # (m, n)
+    q, qd, qdd = ritz.evaluate(coefs, nodes)
     f = root_forces(q.reshape(-1, 7), qd.reshape(-1, 7), qdd.reshape(-1, 7), body)
-    return 0.5 * t_c[:, None] * np.einsum("k,mki->mi", w, f.reshape(len(t_c), len(u), 3))
+    return ritz.quadrature(f.reshape(len(t_c), n, 3), t_c, n=n)
 
 
 @dataclass(frozen=True)
@@ -263,7 +231,7 @@ def evaluate(
     body = _default_body() if body is None else body
     coefs, t_c, single = _population(x)
     mass = body.total_mass
-    q, qd, _ = (a[:, 0] for a in polynomial_states(coefs, t_c[:, None]))
+    q, qd, _ = (a[:, 0] for a in ritz.evaluate(coefs, t_c[:, None]))
     ycm = kinematics.center_of_mass(q, body)[:, 1]
     state_v = kinematics.center_of_mass_velocity(q, qd, body)
     imp = impulses(coefs, t_c, body)
@@ -306,13 +274,3 @@ def objective(x, inputs=None, body=None, *, formulation="as_printed", which="ful
         raise ValueError(f"which must be 'full' or 'penalties', got {which!r}")
     terms = evaluate(x, inputs, body, formulation=formulation)
     return terms.j if which == "full" else terms.penalties
-
-
-def terms_frame(terms: Terms):
-    """A Terms object as a pandas DataFrame (one row a point; ``impulse`` split in three)."""
-    import pandas as pd
-
-    d = {f.name: np.atleast_1d(getattr(terms, f.name)) for f in fields(terms)}
-    imp = np.atleast_2d(d.pop("impulse"))
-    d.update(impulse_x1=imp[:, 0], impulse_x2=imp[:, 1], impulse_x3=imp[:, 2])
-    return pd.DataFrame(d)

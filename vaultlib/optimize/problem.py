@@ -154,7 +154,7 @@ def make_result(x, *, runs, nfev, wall, start, method, formulation, objective,
     )  # fmt: skip
 
 
-def fd_gradient(f, z, h: float = FD_STEP) -> np.ndarray:
+def fd_gradient(f, z, *, h: float = FD_STEP) -> np.ndarray:
     """Central-difference gradient of a vectorized f ((m, n) -> (m,)) at z (n,), one call."""
     z = np.asarray(z, dtype=float)
     e = h * np.eye(len(z))
@@ -162,7 +162,7 @@ def fd_gradient(f, z, h: float = FD_STEP) -> np.ndarray:
     return (v[: len(z)] - v[len(z) :]) / (2 * h)
 
 
-def fd_jacobian(g, z, h: float = FD_STEP) -> np.ndarray:
+def fd_jacobian(g, z, *, h: float = FD_STEP) -> np.ndarray:
     """Central-difference Jacobian (p, n) of a vectorized g ((m, n) -> (m, p)) at z (n,)."""
     z = np.asarray(z, dtype=float)
     e = h * np.eye(len(z))

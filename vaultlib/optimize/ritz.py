@@ -8,13 +8,16 @@ followed by t_c: x = (a_10..a_15, a_20..a_25, ..., a_70..a_75, t_c). That is the
 thesis's implicit-variable formulas (eqs 41-43: coefficient j of coordinate k is variable
 6 (k - 1) + j). Integrals over the contact use 4-point Gauss-Legendre quadrature.
 
-Thin wrappers over :mod:`numpy.polynomial.polynomial` and
+The one polynomial evaluator (:func:`evaluate`, for one trajectory or a population) and the one
+Gauss-Legendre rule (:func:`gauss_legendre`, :func:`quadrature`) of the library: the objective
+and the implicit constraints use them. Fits are a thin wrapper over
+:func:`numpy.polynomial.polynomial.polyfit`, the rule over
 :func:`numpy.polynomial.legendre.leggauss`.
 """
 
 from __future__ import annotations
 
-from collections.abc import Callable
+from functools import lru_cache
 
 import numpy as np
 from numpy.polynomial import legendre as npleg
@@ -43,20 +46,33 @@ def _check_tc(t_c) -> float:
 
 
 def evaluate(coefs, t) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Coordinates, rates and accelerations of the polynomial trajectories.
+    """Coordinates, rates and accelerations of polynomial trajectories.
 
     Parameters
     ----------
-    coefs : array_like, shape (7, degree + 1)
+    coefs : array_like, shape (7, degree + 1) or (m, 7, degree + 1)
         Polynomial coefficients, row k = coordinate x_(k+1), column j = power t^j
-        (units of the coordinate per s^j).
-    t : array_like, shape (n,) or scalar
-        Time from hand contact (s).
+        (units of the coordinate per s^j); a leading axis for a population of m trajectories.
+    t : array_like
+        Time from hand contact (s): a scalar or shape (n,) for one trajectory; shape (m, p),
+        p times per member, for a population.
 
     Returns
     -------
-    q, qdot, qddot : ndarray, each shape (n, 7) (or (7,) for scalar ``t``)
+    q, qdot, qddot : ndarray, each shape (n, 7), (7,) for scalar ``t``, or (m, p, 7)
         x (m, rad), xdot (m/s, rad/s), xddot (m/s^2, rad/s^2).
+
+    Notes
+    -----
+    .. math:: x_k(t) = \\sum_j a_{kj} t^j, \\quad \\dot x_k = \\sum_j j a_{kj} t^{j-1},
+              \\quad \\ddot x_k = \\sum_j j (j - 1) a_{kj} t^{j-2}
+
+    One trajectory is evaluated by Horner's rule (:func:`numpy.polynomial.polynomial.polyval`
+    of the :func:`~numpy.polynomial.polynomial.polyder` coefficients); a population, which the
+    objective and the implicit constraints evaluate at once, as sums of powers in one
+    ``einsum``. The two agree to rounding (about 1e-13 relative); each path is kept as it was
+    so that the book's numbers stay bit for bit. A single set of coefficients must be finite; a
+    population is not checked (the optimizer may probe any point).
 
     Examples
     --------
@@ -65,12 +81,31 @@ def evaluate(coefs, t) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     >>> q[:, 2].tolist(), qd[:, 2].tolist(), qdd[:, 2].tolist()
     ([0.0, 1.0], [2.0, 2.0], [0.0, 0.0])
     """
-    c = _check_coefs(coefs).T  # (degree + 1, 7): numpy's coefficient axis first
+    c = np.asarray(coefs, dtype=float)
     t = np.asarray(t, dtype=float)
+    if c.ndim == 3:
+        if c.shape[1] != N_COORDS or c.shape[2] < 1:
+            raise ValueError(f"coefs must have shape (m, {N_COORDS}, degree + 1), got {c.shape}")
+        if t.shape[:1] != c.shape[:1] or t.ndim != 2:
+            raise ValueError(f"t must have shape ({c.shape[0]}, p) for {c.shape[0]} members")
+        return _power_sums(c, t)
+    c = _check_coefs(c)
     if t.ndim > 1:
         raise ValueError(f"t must be a scalar or 1-D array of times (s), got shape {t.shape}")
-    out = tuple(nppoly.polyval(t, nppoly.polyder(c, k, axis=0)).T for k in range(3))
+    out = tuple(nppoly.polyval(t, nppoly.polyder(c.T, k, axis=0)).T for k in range(3))
     return out  # polyval gives (7,) for scalar t and (7, n) -> transposed (n, 7) otherwise
+
+
+def _power_sums(c: np.ndarray, t: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """q, qdot, qddot (m, p, 7) of coefficients (m, 7, d + 1) at times (m, p)."""
+    k = np.arange(c.shape[-1])
+    tp = t[..., None] ** k  # (m, p, d + 1): t^j
+    q = np.einsum("mpj,mij->mpi", tp, c)
+    tp1 = np.concatenate([np.zeros_like(tp[..., :1]), tp[..., :-1]], -1)  # t^(j-1)
+    qd = np.einsum("mpj,mij->mpi", tp1 * k, c)
+    tp2 = np.concatenate([np.zeros_like(tp[..., :2]), tp[..., :-2]], -1)  # t^(j-2)
+    qdd = np.einsum("mpj,mij->mpi", tp2 * k * (k - 1), c)
+    return q, qd, qdd
 
 
 def fit(t, q, *, degree: int = DEGREE) -> np.ndarray:
@@ -113,41 +148,93 @@ def fit(t, q, *, degree: int = DEGREE) -> np.ndarray:
     return nppoly.polyfit(t, q, degree).T
 
 
-def gauss_legendre(t_c: float, n: int = 4) -> tuple[np.ndarray, np.ndarray]:
-    """Gauss-Legendre nodes (s) and weights (s) on [0, t_c].
+@lru_cache(maxsize=8)
+def _legendre(n: int) -> tuple[np.ndarray, np.ndarray]:
+    """Nodes and weights of the n-point rule on [-1, 1] (read-only, computed once per n)."""
+    x, w = npleg.leggauss(n)
+    x.flags.writeable = w.flags.writeable = False
+    return x, w
 
-    Exact for polynomials of degree up to 2n - 1 (7 for the thesis's four points).
-    """
-    tc = _check_tc(t_c)
+
+def _check_n(n) -> int:
     if not isinstance(n, int | np.integer) or n < 1:
         raise ValueError(f"n must be a positive integer number of nodes, got {n!r}")
-    x, w = npleg.leggauss(n)
-    return 0.5 * tc * (x + 1.0), 0.5 * tc * w
+    return int(n)
 
 
-def impulse(f: Callable[[np.ndarray], np.ndarray], t_c: float, n: int = 4) -> np.ndarray:
-    """Integral of f over [0, t_c] by n-point Gauss-Legendre quadrature.
+def _check_tcs(t_c) -> np.ndarray:
+    tc = np.asarray(t_c, dtype=float)
+    if tc.ndim > 1 or not np.all(np.isfinite(tc) & (tc > 0)):
+        raise ValueError(
+            f"t_c must be a positive contact time (s) or 1-D array of them, got {t_c!r}"
+        )
+    return tc
+
+
+def gauss_legendre(t_c, *, n: int = 4) -> tuple[np.ndarray, np.ndarray]:
+    """Gauss-Legendre nodes (s) and weights (s) on [0, t_c].
 
     Parameters
     ----------
-    f : callable
-        Vectorized function of time: ``f(nodes)`` with nodes of shape (n,) returns an array
-        with time along axis 0, shape (n, ...) (e.g. generalized forces (n, 7)).
-    t_c : float
-        Contact time (s).
-    n : int
-        Number of quadrature nodes (4 in the thesis).
+    t_c : float or array_like, shape (m,)
+        Contact time(s) (s), > 0.
+    n : int, keyword-only
+        Number of nodes (4 in the thesis, "four-point Gaussian Quadrature").
 
     Returns
     -------
-    ndarray, shape (...)
-        The integral (units of f times s; N s for forces).
+    nodes, weights : ndarray, each shape (n,), or (m, n) for m contact times
+
+    Notes
+    -----
+    The rule of :func:`numpy.polynomial.legendre.leggauss` on [-1, 1] mapped to [0, t_c]:
+    :math:`t_k = t_c (u_k + 1) / 2`, :math:`w_k t_c / 2`. Exact for polynomials of degree up to
+    2n - 1 (7 for the thesis's four points).
     """
-    nodes, weights = gauss_legendre(t_c, n)
-    values = np.asarray(f(nodes), dtype=float)
-    if values.ndim == 0 or values.shape[0] != len(nodes):
-        raise ValueError(f"f must return time along axis 0 ({len(nodes)} rows), got {values.shape}")
-    return np.tensordot(weights, values, axes=(0, 0))
+    tc = _check_tcs(t_c)
+    u, w = _legendre(_check_n(n))
+    half = 0.5 * tc[..., None] if tc.ndim else 0.5 * float(tc)
+    return half * (u + 1.0), half * w
+
+
+def quadrature(values, t_c, *, n: int = 4) -> np.ndarray:
+    """Integral over [0, t_c] from the values of a function at the nodes of :func:`gauss_legendre`.
+
+    Parameters
+    ----------
+    values : array_like, shape (n, ...) or (m, n, ...)
+        The integrand at ``gauss_legendre(t_c, n=n)[0]``, time along the node axis (e.g.
+        generalized forces (n, 7) in N); a leading axis for m contact times.
+    t_c : float or array_like, shape (m,)
+        Contact time(s) (s), > 0.
+    n : int, keyword-only
+        Number of nodes.
+
+    Returns
+    -------
+    ndarray, shape (...) or (m, ...)
+        The integral, in the unit of ``values`` times s (N s for forces).
+
+    Examples
+    --------
+    >>> nodes, _ = gauss_legendre(2.0)
+    >>> round(float(quadrature(nodes**3, 2.0)), 12)  # integral of t^3 over [0, 2]
+    4.0
+    """
+    tc = _check_tcs(t_c)
+    _, w = _legendre(_check_n(n))
+    v = np.asarray(values, dtype=float)
+    lead = tc.shape  # () or (m,)
+    if v.shape[: len(lead) + 1] != (*lead, len(w)):
+        raise ValueError(
+            f"values must have shape {(*lead, len(w))} + (...) (time along the node axis), "
+            f"got {v.shape}"
+        )
+    tail = v.shape[len(lead) + 1 :]
+    flat = v.reshape(-1, len(w), int(np.prod(tail, dtype=int)))  # (m, n, k)
+    tcm = tc.reshape(-1)
+    out = 0.5 * tcm[:, None] * np.einsum("k,mki->mi", w, flat)
+    return out.reshape((*lead, *tail))[()]  # a numpy scalar for a scalar integrand
 
 
 def implicit_points(t_c: float) -> np.ndarray:

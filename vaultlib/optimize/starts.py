@@ -22,7 +22,6 @@ import numpy as np
 from scipy.optimize import linprog
 
 from vaultlib import smoothing
-from vaultlib.kinematics import joints_to_q
 from vaultlib.optimize import implicit, ritz
 from vaultlib.optimize.implicit import ProblemBounds
 
@@ -159,14 +158,12 @@ def feasible_start(t_c: float, bounds: ProblemBounds | None = None) -> StartPoin
 def fit_trial(trial, *, cutoff: float | None = 6.0) -> np.ndarray:
     """Least-squares quintics of a trial's contact phase: the 43 variables (coefs, t_c).
 
-    Coordinates from :func:`vaultlib.kinematics.joints_to_q`, smoothed over the whole trial by
-    a dual-pass 2nd-order Butterworth low-pass (``cutoff`` Hz), then fitted on the contact rows
-    with time from hand contact; t_c = takeoff time - hand-contact time. ``cutoff=None``: no
-    smoothing.
+    Coordinates from :func:`vaultlib.smoothing.smooth_trial` (every angle unwrapped, smoothed
+    over the whole trial by a dual-pass 2nd-order Butterworth low-pass at ``cutoff`` Hz;
+    ``cutoff=None``: no smoothing), then fitted on the contact rows with time from hand
+    contact; t_c = takeoff time - hand-contact time.
     """
-    q = joints_to_q(trial.joints)
-    if cutoff is not None:
-        q = smoothing.butterworth(q, fs=trial.fps, cutoff=cutoff)
+    q = smoothing.smooth_trial(trial, cutoff=cutoff).q
     rows = trial.contact
     t = trial.time[rows] - trial.event_time("hand_contact")
     t_c = trial.event_time("takeoff") - trial.event_time("hand_contact")

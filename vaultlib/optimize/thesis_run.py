@@ -30,9 +30,9 @@ __all__ = ["INITIAL", "MAXITER", "reproduce_thesis"]
 
 def reproduce_thesis(
     formulation: str = "as_printed",
+    *,
     seed: int = 0,
     progress: bool = False,
-    *,
     objective: str = "full",
     start: StartPoint | None = None,
     bounds: ProblemBounds | None = None,
@@ -49,16 +49,16 @@ def reproduce_thesis(
     ----------
     formulation : {"as_printed", "physical"}
         Reading of the impulse equations (:mod:`vaultlib.optimize.objective`).
-    seed : int
+    seed : int, keyword-only
         Seed; run i uses the i-th child of ``numpy.random.SeedSequence(seed)``.
-    progress : bool
+    progress : bool, keyword-only
         Print a line every 100 iterations and one per run.
     objective : {"full", "penalties"}, keyword-only
         Eq 34 as printed, or its penalties only (the quantity the thesis reported).
     start : StartPoint, optional
         Default: :func:`vaultlib.optimize.starts.feasible_start` at the largest t_c (the thesis
-        started
-        from the trial with the longest contact). A start violating a bound raises ValueError.
+        started from the trial with the longest contact). A start violating a bound raises
+        ValueError.
     bounds, inputs, body : optional
         Default: Tables IV.4-IV.6 and the thesis's body model.
     runs : int, keyword-only
@@ -72,11 +72,10 @@ def reproduce_thesis(
         (uniform draws in the box, each infeasible one retracted halfway towards the centroid of
         those accepted), as the thesis's COMPLEX did. On this problem nearly every draw violates
         some of the 168 implicit bounds, the complex collapses around its first vertex and the
-        search stalls far from the optimum. ``"spread"`` (default): vertex 1 is the start (run
-        1) or the previous run's best vertex, the other 85 come from
+        search stalls far from the optimum. ``"spread"`` (default): vertex 1 is the start (run 1) or
+        the previous run's best vertex, the other 85 come from
         :func:`vaultlib.optimize.starts.spread_complex` (feasible points spread over the feasible
-        set,
-        drawn afresh for every run); the search itself is Box's method unchanged.
+        set, drawn afresh for every run); the search itself is Box's method unchanged.
 
     Returns
     -------

@@ -1,12 +1,14 @@
 """Smoothing film coordinates and choosing the cut-off (chapter 3, used from chapter 1 on).
 
 :mod:`~vaultlib.smoothing.filters` holds the dual-pass Butterworth filter (a thin wrapper over
-scipy.signal) and the derivatives; :mod:`~vaultlib.smoothing.cutoff` the five cut-off selectors
-(the thesis's sign changes, residual analysis, spectrum, GCV, whiteness) behind
-:func:`select_cutoff`, with the GCV spline in :mod:`~vaultlib.smoothing.gcv`;
-:mod:`~vaultlib.smoothing.truth` the error against a known truth and the oracle cut-off;
-:mod:`~vaultlib.smoothing.explorer_data` the numbers behind the cut-off explorer; and
-:mod:`~vaultlib.selector_study` chapter 3's Monte-Carlo study of the selectors.
+scipy.signal) and the derivatives; :mod:`~vaultlib.smoothing.trial` the one smoothing of a trial
+(:func:`smooth_trial`: q unwrapped, filtered and differentiated) that every chapter uses;
+:mod:`~vaultlib.smoothing.cutoff` the five cut-off selectors (the thesis's sign changes,
+residual analysis, spectrum, GCV, whiteness) behind :func:`select_cutoff`, with the GCV spline
+in :mod:`~vaultlib.smoothing.gcv`; :mod:`~vaultlib.smoothing.truth` the error against a known
+truth and the oracle cut-off; :mod:`~vaultlib.smoothing.explorer_data` the numbers behind the
+cut-off explorer; and :mod:`~vaultlib.selector_study` chapter 3's Monte-Carlo study of the
+selectors.
 """
 
 from vaultlib.smoothing.cutoff import select_cutoff
@@ -19,10 +21,11 @@ from vaultlib.smoothing.filters import (
     spline_derivative,
     winter_correction,
 )
+from vaultlib.smoothing.trial import SmoothedTrial, smooth_trial
 from vaultlib.smoothing.truth import TruthError, error_against_truth, oracle_cutoff
 
 __all__ = [
     "PADTYPES", "butterworth", "butterworth_sos", "central_difference", "derivative",
-    "spline_derivative", "winter_correction", "select_cutoff", "TruthError",
-    "error_against_truth", "oracle_cutoff",
+    "spline_derivative", "winter_correction", "select_cutoff", "SmoothedTrial", "smooth_trial",
+    "TruthError", "error_against_truth", "oracle_cutoff",
 ]  # fmt: skip

@@ -217,7 +217,7 @@ class Whiteness:
     bound: float  # 1.96 / sqrt(n): the approximate 95 % band of one acf value of white noise
 
 
-def whiteness(residual, /, max_lag: int | None = None) -> Whiteness:
+def whiteness(residual, /, *, max_lag: int | None = None) -> Whiteness:
     """Normalised autocorrelation of a 1-D residual, Ljung-Box Q and Durbin-Watson d.
 
     With e the residual minus its mean and r_k = sum e_t e_(t+k) / sum e_t^2,
@@ -285,7 +285,7 @@ def whiteness_cutoff(
         raise ValueError(f"alpha must be in (0, 1), got {alpha}")
     if rule not in ("closest", "lowest"):
         raise ValueError(f"rule must be 'closest' or 'lowest', got {rule!r}")
-    tests = [whiteness(r, max_lag) for r in _residuals(a, fs, fc, order, correct)]
+    tests = [whiteness(r, max_lag=max_lag) for r in _residuals(a, fs, fc, order, correct)]
     q = np.array([w.q for w in tests])
     p = np.array([w.pvalue for w in tests])
     dw = np.array([w.durbin_watson for w in tests])

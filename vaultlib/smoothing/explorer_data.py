@@ -15,14 +15,15 @@ from typing import NamedTuple
 
 import numpy as np
 
-from vaultlib.kinematics import joints_to_q
-from vaultlib.smoothing import filters as smoothing
 from vaultlib.smoothing.cutoff import sign_change_count
+from vaultlib.smoothing.filters import central_difference
+from vaultlib.smoothing.trial import SmoothedTrial, smooth_trial
 
 COORDINATES = ("x1", "x2", "x3", "x4", "x5", "x6", "x7")
 NAMES = ("wrist x", "wrist y", "forearm angle", "elbow", "shoulder", "hip", "knee")
 UNITS = ("m", "m", "rad", "rad", "rad", "rad", "rad")
 DERIVATIVES = ("position", "velocity", "acceleration")
+_CACHE_SIZE = 256  # smoothed trials kept (trial, cut-off): a static page's frames and limits
 
 
 class Curves(NamedTuple):
@@ -63,9 +64,11 @@ class ExplorerData:
 
     Notes
     -----
-    q = ``joints_to_q(joints)`` with every angle unwrapped along time; each true angle is moved
-    by the multiple of 2 pi that puts its first sample nearest the raw one. Derivatives are
-    central differences (:func:`vaultlib.smoothing.derivative`) at the trial's ``fps``.
+    Raw and smoothed q and their derivatives are those of
+    :func:`vaultlib.smoothing.smooth_trial` (every angle unwrapped along time; ``cutoff=None``
+    for the raw ones); each true angle is moved by the multiple of 2 pi that puts its first
+    sample nearest the raw one, then differentiated in the same way (central differences at
+    the trial's ``fps``).
     """
 
     def __init__(self, trials, truths=None, *, order=2, correct=False, padtype="odd", padlen=None):
@@ -84,11 +87,11 @@ class ExplorerData:
         self._trials = {t.name: t for t in trials}
         self._raw, self._true = {}, {}
         for t in trials:
-            raw = _unwrapped_q(t.joints)
-            raw.flags.writeable = False
+            raw = _read_only(smooth_trial(t, cutoff=None))
             self._raw[t.name] = raw
             if t.name in truths:
-                self._true[t.name] = _aligned_truth(raw, t, truths[t.name])
+                self._true[t.name] = _aligned_truth(raw.q, t, truths[t.name])
+        self._smoothed: dict[tuple[str, float], SmoothedTrial] = {}
 
     def _trial(self, trial: str):
         return self._trials[check_choice(trial, self.names, "trial")]
@@ -108,12 +111,22 @@ class ExplorerData:
     def raw_q(self, trial: str) -> np.ndarray:
         """Raw generalized coordinates x1..x7 (m, rad), shape (n, 7), read-only."""
         self._trial(trial)
-        return self._raw[trial]
+        return self._raw[trial].q
 
     def true_q(self, trial: str) -> np.ndarray | None:
         """Noise-free coordinates (n, 7), read-only, or None when no truth was given."""
         self._trial(trial)
-        return self._true.get(trial)
+        true = self._true.get(trial)
+        return None if true is None else true[0]
+
+    def _smooth(self, trial: str, cutoff: float) -> SmoothedTrial:
+        key = (trial, cutoff)
+        if key not in self._smoothed:
+            if len(self._smoothed) >= _CACHE_SIZE:
+                self._smoothed.pop(next(iter(self._smoothed)))  # the oldest
+            s = smooth_trial(self._trials[trial], cutoff=cutoff, **self._filter)
+            self._smoothed[key] = _read_only(s)
+        return self._smoothed[key]
 
     def curves(self, trial: str, coordinate: str, derivative: str, cutoff: float) -> Curves:
         """Raw, smoothed and true curves of one coordinate at one cut-off (Hz).
@@ -130,16 +143,16 @@ class ExplorerData:
                 f"cutoff must be in (0, fs/2) = (0, {t.fps / 2:g}) Hz for trial {trial!r}, "
                 f"got {cutoff:g}"
             )
-        raw = self._raw[trial][:, k]
-        smooth = smoothing.butterworth(raw, t.fps, cutoff, **self._filter)
+        raw, smooth = self._raw[trial], self._smooth(trial, cutoff)
         true = self._true.get(trial)
-        true = None if true is None else true[:, k]
-
-        def diff(x):
-            return x if n == 0 else smoothing.derivative(x, t.fps, n=n)
-
-        count = sign_change_count(raw, smooth)
-        return Curves(t.time, diff(raw), diff(smooth), None if true is None else diff(true), count)
+        count = sign_change_count(raw.q[:, k], smooth.q[:, k])
+        return Curves(
+            t.time,
+            _derivatives(raw)[n][:, k],
+            _derivatives(smooth)[n][:, k],
+            None if true is None else true[n][:, k],
+            count,
+        )
 
     def limits(self, trial: str, coordinate: str, derivative: str, cutoffs) -> tuple:
         """y-limits that hold the smoothed curves at every cut-off of ``cutoffs`` and the truth.
@@ -158,22 +171,30 @@ class ExplorerData:
         return (n - 1) / 2.0, np.sqrt(n - 1) / 2.0
 
 
-def _unwrapped_q(joints) -> np.ndarray:
-    q = joints_to_q(joints)
-    q[:, 2:] = np.unwrap(q[:, 2:], axis=0)
-    return q
+def _derivatives(s: SmoothedTrial) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    return s.q, s.qdot, s.qddot
 
 
-def _aligned_truth(raw: np.ndarray, trial, truth) -> np.ndarray:
+def _read_only(s: SmoothedTrial) -> SmoothedTrial:
+    for a in _derivatives(s):
+        a.flags.writeable = False
+    return s
+
+
+def _aligned_truth(raw: np.ndarray, trial, truth) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The truth's q (shifted by 2 pi k to the raw q's first frame), qdot and qddot, read-only."""
     if truth.n_frames != trial.n_frames or not np.allclose(truth.time, trial.time, atol=1e-9):
         raise ValueError(
             f"truths: truth trial {truth.name!r} has {truth.n_frames} frames, or times unlike "
             f"the {trial.n_frames} of trial {trial.name!r}"
         )
-    q = _unwrapped_q(truth.joints)
+    q = smooth_trial(truth, cutoff=None).q
     q[:, 2:] -= 2 * np.pi * np.round((q[0, 2:] - raw[0, 2:]) / (2 * np.pi))
-    q.flags.writeable = False
-    return q
+    dt = 1.0 / trial.fps
+    out = (q, central_difference(q, dt), central_difference(q, dt, order=2))
+    for a in out:
+        a.flags.writeable = False
+    return out
 
 
 def axis_label(coordinate: str, derivative: str) -> str:

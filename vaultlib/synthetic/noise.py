@@ -7,8 +7,9 @@ independent parts, for every joint and axis:
 * precision: white noise, standard deviation 2.59 mm, independent frame to frame;
 * the rest, sqrt(8.75^2 - 2.59^2) = 8.36 mm: a slowly varying error (marker drift on skin and
   clothing, the joint centre estimated from the outline, lens and film-plane distortion), modelled
-  as white noise low-passed by a zero-phase 2nd-order Butterworth filter with cut-off
-  ``SLOW_CUTOFF_HZ`` and rescaled to that standard deviation,
+  as white noise low-passed by the zero-phase 2nd-order Butterworth filter of
+  :func:`vaultlib.smoothing.butterworth` with cut-off ``SLOW_CUTOFF_HZ`` and rescaled to that
+  standard deviation,
 
 so that the total standard deviation per point is 8.75 mm. The slow part's cut-off, 3 Hz, is
 below the lowest smoothing cut-off the thesis tried (4 Hz): it is the systematic error that
@@ -18,15 +19,17 @@ by one or two, so the sign changes hardly constrain it. They stay far below the 
 (means over 20 seeds about 9, 20, 40; the committed trial 2 gives 13, 29, 43): with 2.59 mm
 of white error the residuals of the reconstruction are dominated by the part of the true
 wrist motion that the filters remove (the wrist whirls round the CM in the salto; the
-noise-free truth alone gives 7, 11, 13).
-The thesis's counts need residuals dominated by frame-to-frame error: more white error than
-2.59 mm, or a smoother true x1 than this reconstruction's.
+noise-free truth alone gives 7, 11, 13). The thesis's counts need residuals dominated by
+frame-to-frame error: more white error than 2.59 mm, or a smoother true x1 than this
+reconstruction's.
 """
 
 from __future__ import annotations
 
 import numpy as np
-from scipy.signal import butter, sosfiltfilt
+
+from vaultlib.smoothing import butterworth
+from vaultlib.smoothing.cutoff import sign_change_count
 
 PRECISION_M = 0.00259  # white (precision) part of the digitizing error (m), thesis Ch. IV
 TOTAL_M = 0.00875  # total digitizing error per point (m), thesis Ch. IV
@@ -35,7 +38,8 @@ _PAD = 200  # frames generated on each side so that the slow part has no filter 
 
 
 def _lowpass(x: np.ndarray, cutoff: float, fs: float) -> np.ndarray:
-    return sosfiltfilt(butter(2, cutoff, fs=fs, output="sos"), x, axis=0)
+    """The thesis's dual-pass 2nd-order Butterworth along axis 0, for (n, ...) arrays."""
+    return butterworth(x.reshape(len(x), -1), fs, cutoff).reshape(x.shape)
 
 
 def slow_gain(cutoff: float, fs: float) -> float:
@@ -95,15 +99,11 @@ def digitize(
     return x + white + np.sqrt(total**2 - precision**2) * slow
 
 
-def sign_changes(residual) -> int:
-    """Number of sign changes between consecutive residuals (zeros do not count)."""
-    r = np.sign(np.asarray(residual, dtype=float))
-    r = r[r != 0]
-    return int((r[1:] != r[:-1]).sum())
-
-
 def residual_sign_changes(x, /, fs: float, cutoffs=(4.0, 6.0, 8.0)) -> np.ndarray:
     """Sign changes of x - smooth(x) for the thesis's dual-pass 2nd-order Butterworth filters.
+
+    :func:`vaultlib.smoothing.cutoff.sign_change_count` of the residual of
+    :func:`vaultlib.smoothing.butterworth` at each cut-off.
 
     Parameters
     ----------
@@ -119,7 +119,7 @@ def residual_sign_changes(x, /, fs: float, cutoffs=(4.0, 6.0, 8.0)) -> np.ndarra
     ndarray of int, shape (len(cutoffs),)
     """
     x = np.asarray(x, dtype=float)
-    return np.array([sign_changes(x - _lowpass(x, c, fs)) for c in cutoffs])
+    return np.array([sign_change_count(x, butterworth(x, fs, c)) for c in cutoffs])
 
 
 def calibrate_slow_cutoff(

@@ -1,11 +1,10 @@
 """The cut-off explorer: raw, smoothed and true generalized coordinates as the cut-off moves.
 
 :class:`ExplorerData` is the pure-numpy core, in :mod:`vaultlib.smoothing.explorer_data`
-(re-exported
-here with its constants and :func:`axis_label`): built once from a list of trials (and
+(re-exported here with its constants and :func:`axis_label`): built once from a list of trials (and
 optionally their noise-free truth), it returns for any trial, coordinate x1..x7, derivative and
-cut-off the curves of the thesis's Figs IV.1-IV.2 and the residual sign-change count. Two views
-sit on it, both drawing with the same blitted Agg figure:
+cut-off the curves of the thesis's Figs IV.1-IV.2 and the residual sign-change count. Two views sit
+on it, both drawing with the same blitted Agg figure:
 
 * :func:`explorer` - an ipywidgets box for a live kernel (dropdowns, a cut-off slider, the
   figure as a PNG in an ``ipywidgets.Image``, a label with the sign-change count);
