@@ -5,6 +5,7 @@ import functools
 
 import numpy as np
 import pytest
+from scipy.integrate import simpson
 from signals import LAND, OPEN, TUCK
 
 from vaultlib import postflight as pf
@@ -124,6 +125,18 @@ def test_rotation_needed_inverts_rigid_rotation():
     assert pf.rotation_needed(turns, T, -90.0) == pytest.approx(inertia)
 
 
+def test_rotation_needed_counts_the_trunk(optimum_flight):
+    """With the joint motion's own trunk rotation (shape_turns), the mean inertia needed for
+    the flight's trunk turns is the flight's harmonic time mean of I."""
+    *_, r = optimum_flight
+    shape = r.turns - pf.whole_body_turns(r.q, r.qdot, r.t, BODY)
+    harmonic = r.t[-1] / simpson(1.0 / r.inertia, x=r.t)
+    assert pf.rotation_needed(r.turns, r.t[-1], r.H, shape_turns=shape) == pytest.approx(harmonic)
+    assert r.landing_trunk_deg == pf.trunk_from_upright_deg(r.q[-1])
+    with pytest.raises(ValueError, match="shape_turns"):
+        pf.rotation_needed(1.5, 0.9, -90.0, shape_turns=1.5)
+
+
 def test_tuck_profile_is_smooth_and_hits_poses():
     t = np.linspace(0, 1, 2001)
     a, r = pf.tuck_profile(t, (0.1, 0.3), (0.6, 0.9), TUCK, OPEN, landing_pose=LAND)
@@ -168,7 +181,11 @@ def test_sequential_is_deterministic(optimum_flight, reference, sequential):
 
 
 def test_flight_report_compares_methods(sequential):
-    rep = pf.flight_report(sequential, pf.replay_exact(sequential, BODY, n_points=101), BODY)
+    exact = pf.replay_exact(sequential, BODY, n_points=101)
+    rep = pf.flight_report(sequential, exact, BODY)
+    assert rep["turns_sequential"] == pf.trunk_turns(sequential.q)  # both on the trunk
+    assert rep["turns_exact"] == pf.trunk_turns(exact.q)
+    assert sequential.checks["forearm_turns"] == pf.forearm_turns(sequential.q)
     assert rep["landing_cm_height_thesis"] == pytest.approx(Y_LAND)
     assert rep["H_max_exact"] - rep["H_min_exact"] < 1e-8 * abs(rep["H_target"])
     assert rep["max_cm_error_exact"] < 1e-9

@@ -1,6 +1,5 @@
-"""Chapter 5's logic (vaultlib.postflight.simulation): the tuck from a trial, the tuck depth for a
-given
-number of turns, the push-off observation table, and the animation frames."""
+"""Chapter 5's display logic (vaultlib.postflight.simulation): the push-off observation table
+and the animation frames. The tuck and its depth are tested in test_tuck.py."""
 
 import numpy as np
 import pandas as pd
@@ -9,8 +8,9 @@ from signals import LAND, OPEN, TUCK
 
 from vaultlib import postflight as pf
 from vaultlib import thesis
-from vaultlib.kinematics import angular_momentum, center_of_mass, q_to_joints
+from vaultlib.kinematics import center_of_mass, q_to_joints
 from vaultlib.postflight import simulation as sim
+from vaultlib.postflight import tuck as pt
 from vaultlib.segments import thesis_body
 
 BODY = thesis_body()
@@ -19,74 +19,21 @@ Y_LAND = thesis.table("IV.6").loc["landing_cm_height", "value"]
 
 
 @pytest.fixture(scope="module")
-def takeoff():
-    """A Table IV.7-like take-off state and its time grid to the Table IV.6 landing height."""
+def trial_post():
+    """A 'trial' postflight: an exact flight from a Table IV.7-like take-off, tucking into TUCK
+    over 0.3 of the flight, holding it to 0.6 and opening to LAND."""
     cm, v = (0.0, IV7["HCMTO"]), (IV7["HVTO"], IV7["VVTO"])
     q0, qd0 = pf.takeoff_state(OPEN, 1.6, cm, v, IV7["AMPSF"], BODY)
-    return q0, qd0, np.linspace(0.0, pf.landing_time(cm, v, Y_LAND), 61)
-
-
-@pytest.fixture(scope="module")
-def trial_post(takeoff):
-    """A 'trial' postflight: an exact flight tucking into TUCK over 0.2-0.35 of the flight,
-    holding it to 0.6 and opening to LAND."""
-    q0, qd0, t = takeoff
+    t = np.linspace(0.0, pf.landing_time(cm, v, Y_LAND), 61)
     T = t[-1]
     prof = pf.tuck_profile(t, (0.0, 0.3 * T), (0.6 * T, T), TUCK, OPEN, landing_pose=LAND)
     return pf.exact_flight(q0, qd0, prof, t, BODY)
 
 
-@pytest.fixture(scope="module")
-def tuck(trial_post):
-    return sim.tuck_from_trial(trial_post.q, BODY)
-
-
-def test_tuck_from_trial_recovers_the_poses_and_rotation(tuck, trial_post):
-    np.testing.assert_allclose(tuck.tuck_pose, TUCK, atol=1e-9)  # held between 0.3 and 0.6
-    np.testing.assert_allclose(tuck.landing_pose, LAND, atol=1e-9)
-    assert 0.0 < tuck.u_tucked <= 0.3 and 0.6 <= tuck.u_opening < 1.0
-    assert tuck.turns == pytest.approx(trial_post.turns, rel=1e-12)
-    assert tuck.smallest_inertia <= tuck.mean_inertia <= trial_post.inertia.max()
-
-
-def test_full_depth_reproduces_the_trial_and_zero_depth_stays_open(takeoff, tuck, trial_post):
-    q0, qd0, t = takeoff
-    full = sim.tuck_flight(q0, qd0, tuck, t, BODY, depth=1.0)
-    none = sim.tuck_flight(q0, qd0, tuck, t, BODY, depth=0.0)
-    assert full.inertia.min() == pytest.approx(tuck.smallest_inertia, rel=1e-9)
-    assert none.turns < full.turns  # deeper tuck -> smaller I -> more turns (same H, same T)
-
-
-def test_tuck_depth_gives_the_requested_turns(takeoff, tuck):
-    q0, qd0, t = takeoff
-    lo = sim.tuck_flight(q0, qd0, tuck, t, BODY, depth=0.0).turns
-    hi = sim.tuck_flight(q0, qd0, tuck, t, BODY, depth=1.0).turns
-    wanted = [lo + f * (hi - lo) for f in (0.3, 0.7)]
-    depths = [sim.tuck_depth_for_turns(q0, qd0, tuck, t, BODY, turns=n) for n in wanted]
-    for d, n in zip(depths, wanted, strict=True):
-        flight = sim.tuck_flight(q0, qd0, tuck, t, BODY, depth=d)
-        assert flight.turns == pytest.approx(n, abs=1e-4)
-        assert np.ptp(angular_momentum(flight.q, flight.qdot, BODY)) < 1e-6  # H conserved
-        assert flight.landing_cm_height == pytest.approx(Y_LAND, abs=1e-9)
-    assert 0.0 < depths[0] < depths[1] < 1.0  # more turns need a deeper tuck
-
-
-def test_bad_tuck_input_raises_naming_the_parameter(takeoff, tuck, trial_post):
-    q0, qd0, t = takeoff
-    with pytest.raises(ValueError, match="post_q"):
-        sim.tuck_from_trial(trial_post.q[:, :6], BODY)
-    with pytest.raises(ValueError, match="post_q"):  # rigid: I never falls
-        sim.tuck_from_trial(np.repeat(trial_post.q[:1], 5, axis=0), BODY)
-    with pytest.raises(ValueError, match="within"):
-        sim.tuck_from_trial(trial_post.q, BODY, within=1.5)
-    with pytest.raises(ValueError, match="depth"):
-        sim.tuck_flight(q0, qd0, tuck, t, BODY, depth=np.nan)
-    with pytest.raises(ValueError, match="turns"):
-        sim.tuck_depth_for_turns(q0, qd0, tuck, t, BODY, turns=-1.0)
-    with pytest.raises(ValueError, match="turns"):  # beyond even the full tuck
-        sim.tuck_depth_for_turns(q0, qd0, tuck, t, BODY, turns=10.0)
-    with pytest.raises(ValueError, match="bracket"):
-        sim.tuck_depth_for_turns(q0, qd0, tuck, t, BODY, bracket=(1.0, 0.0))
+def test_simulation_re_exports_the_tuck_for_the_chapter():
+    for name in ("TrialTuck", "tuck_from_trial", "tuck_flight", "tuck_depth_for_turns",
+                 "TurnsOutOfReach", "TuckSolution", "tuck_for_somersaults"):  # fmt: skip
+        assert getattr(sim, name) is getattr(pt, name), name
 
 
 def _pushoff(x5, x6, n=21):

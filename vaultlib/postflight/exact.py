@@ -2,12 +2,14 @@
 
 In the air the only external force is gravity, so the centre of mass (CM) follows the parabola
 of its take-off state and the angular momentum about the CM, H, is constant (the approach of
-Yeadon's aerial models). Given the joint-angle histories x4..x7 (t), the somersault angle x3
-follows from H, and the wrist (x1, x2) from the CM and the configuration. The thesis's own
-sequential reconstruction (eqs 44-47) is in :mod:`vaultlib.postflight.sequential`.
+Yeadon's aerial models). Given the joint-angle histories x4..x7 (t), the forearm angle x3
+(which, with them, fixes the body's orientation) follows from H, and the wrist (x1, x2) from
+the CM and the configuration. Somersaults are counted on the trunk
+(:mod:`vaultlib.postflight.somersault`), not on x3. The thesis's own sequential
+reconstruction (eqs 44-47) is in :mod:`vaultlib.postflight.sequential`.
 
 Conventions are those of :mod:`vaultlib.kinematics`: x3 grows clockwise, H is counter-clockwise
-positive, so a forward somersault has H < 0 and x3 increasing.
+positive, so a forward somersault has H < 0 and the segment angles increasing.
 """
 
 from __future__ import annotations
@@ -27,6 +29,7 @@ from vaultlib.kinematics import (
     center_of_mass_velocity,
     moment_of_inertia,
 )
+from vaultlib.postflight.somersault import forearm_turns, trunk_from_upright_deg, trunk_turns
 from vaultlib.segments import BodyModel
 
 __all__ = [
@@ -54,10 +57,16 @@ class FlightResult:
     inertia : ndarray, shape (n,)
         Whole-body moment of inertia about the CM (kg m^2).
     turns : float
-        Somersault rotation from ``t[0]`` to ``t[-1]``, (x3[-1] - x3[0]) / 2 pi (turns,
-        positive forward).
+        Trunk somersaults from ``t[0]`` to ``t[-1]``
+        (:func:`vaultlib.postflight.trunk_turns`; turns, positive forward).
     landing_cm_height : float
         CM height at ``t[-1]`` (m).
+    forearm_turns : float
+        The forearm's (x3's) turns over the same time, for comparison only: the arms swing
+        relative to the trunk, so it is not the body's somersault.
+    landing_trunk_deg : float
+        Trunk angle from the upright vertical at ``t[-1]``
+        (:func:`vaultlib.postflight.trunk_from_upright_deg`; deg, negative short of upright).
     """
 
     t: np.ndarray
@@ -69,6 +78,8 @@ class FlightResult:
     inertia: np.ndarray
     turns: float
     landing_cm_height: float
+    forearm_turns: float
+    landing_trunk_deg: float
 
 
 def smoothstep(u) -> tuple[np.ndarray, np.ndarray]:
@@ -172,25 +183,33 @@ def landing_time(cm0, v0, y_land, *, g: float = G) -> float:
     return float(deterministic.flight_time(cm0[1], v0[1], y_land, g=g))
 
 
-def rotation_needed(turns: float, t_flight: float, H: float) -> float:
-    """Mean moment of inertia (kg m^2) that turns ``turns`` somersaults in ``t_flight`` s.
+def rotation_needed(turns: float, t_flight: float, H: float, *, shape_turns: float = 0.0) -> float:
+    """Mean moment of inertia (kg m^2) that turns the trunk ``turns`` times in ``t_flight`` s.
+
+    ``turns`` (> 0) are trunk somersaults (:func:`vaultlib.postflight.trunk_turns`), t_flight
+    (s) > 0, H (kg m^2/s) the angular momentum about the CM (its sign ignored). Keyword-only
+    ``shape_turns`` (turns) is the trunk's rotation relative to the whole body's caused by the
+    joint motion, ``trunk_turns(q) - whole_body_turns(q, qdot, t, body)`` of a flight with that
+    joint motion; default 0, exact for a rigid body.
 
     Notes
     -----
-    With the joint rates' own contribution neglected, x3dot = -H / I(t), so
+    The whole body turns at -H / I(t) (:func:`vaultlib.postflight.whole_body_turns`) and the
+    trunk ``shape_turns`` more, so the required harmonic time mean of I is
 
-    .. math:: 2 \\pi n = |H| \\int_0^T dt / I(t) = |H| T / \\bar I
-
-    and the required mean is the harmonic time mean of I: :math:`\\bar I = |H| T / (2\\pi n)`.
+    .. math:: 2 \\pi (n - n_{shape}) = |H| \\int_0^T dt / I(t) = |H| T / \\bar I
 
     Examples
     --------
-    >>> round(rotation_needed(1.5, 0.900, -87.696), 2)  # Table IV.7's optimum
+    >>> round(rotation_needed(1.5, 0.900, -87.696), 2)  # Table IV.7's optimum, rigid
     8.37
     """
+    body_turns = float(turns) - float(shape_turns)
     if turns <= 0 or t_flight <= 0:
         raise ValueError(f"turns and t_flight must be > 0, got {turns}, {t_flight}")
-    return abs(float(H)) * float(t_flight) / (2 * np.pi * float(turns))
+    if not body_turns > 0:
+        raise ValueError(f"shape_turns: {shape_turns} leaves the whole body no rotation")
+    return abs(float(H)) * float(t_flight) / (2 * np.pi * body_turns)
 
 
 def _shape(angles: np.ndarray, x3=0.0) -> np.ndarray:
@@ -314,6 +333,8 @@ def exact_flight(
         cm_velocity=cm_v,
         H=H,
         inertia=moment_of_inertia(q, body),
-        turns=float((x3[-1] - x3[0]) / (2 * np.pi)),
+        turns=trunk_turns(q),
         landing_cm_height=float(cm[-1, 1]),
+        forearm_turns=forearm_turns(q),
+        landing_trunk_deg=trunk_from_upright_deg(q[-1]),
     )

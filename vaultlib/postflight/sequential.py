@@ -21,6 +21,7 @@ from vaultlib import thesis
 from vaultlib.complex import minimize_complex
 from vaultlib.constants import G
 from vaultlib.kinematics import angular_momentum, center_of_mass, center_of_mass_velocity
+from vaultlib.postflight.somersault import forearm_turns, trunk_turns
 from vaultlib.segments import BodyModel, thesis_body
 
 __all__ = ["SequentialResult", "sequential_postflight"]
@@ -51,7 +52,8 @@ class SequentialResult:
         ``inside_positions`` (N+1,) and ``inside_velocities`` (N+1,) bool against the bounds,
         ``inside_half_steps`` (N,) bool for (q_k+1 - q_k)/dt, ``cm_error`` (N+1,) m,
         ``max_cm_error`` m, ``h_target``, ``relaxed`` (list of (step, coordinate) where the
-        velocity box was empty and only position bounds held), ``turns``.
+        velocity box was empty and only position bounds held), ``turns`` (trunk
+        somersaults, :func:`vaultlib.postflight.trunk_turns`), ``forearm_turns`` (x3's).
     options : dict
         The operator choices used.
     """
@@ -340,7 +342,8 @@ def _finish(q, dt, qd0, h, path, lo, hi, J, results, relaxed, body, options):
         "max_cm_error": float(err.max()),
         "h_target": h,
         "relaxed": relaxed,
-        "turns": float((q[-1, 2] - q[0, 2]) / (2 * np.pi)),
+        "turns": trunk_turns(q),
+        "forearm_turns": forearm_turns(q),
     }
     return SequentialResult(
         t=np.arange(n + 1) * dt, q=q, qdot=qdot, J=J, H=angular_momentum(q, qdot, body),

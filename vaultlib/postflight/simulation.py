@@ -2,167 +2,35 @@
 
 The pieces of Chapter 5 that are more than plotting: a tuck taken from a trial's postflight
 and scaled until the optimum's exact free flight (:func:`vaultlib.postflight.exact_flight`)
-turns a given number of somersaults; the thesis's observations on Figures IV.7-IV.10 as a
-table of trial and simulated values; and the phase-by-phase frames of the animation
-(:func:`resample_phases`).
+turns the trunk the somersaults of the vault (:mod:`vaultlib.postflight.tuck`, re-exported
+here for the chapter); the thesis's observations on Figures IV.7-IV.10 as a table of trial and
+simulated values; and the phase-by-phase frames of the animation (:func:`resample_phases`).
 
 Conventions are those of :mod:`vaultlib.kinematics` (x5 = 0 with the arms overhead, x6 > 0 hip
-flexion) and :mod:`vaultlib.postflight` (turns positive forward).
+flexion) and :mod:`vaultlib.postflight` (turns positive forward, counted on the trunk).
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-
 import numpy as np
 import pandas as pd
-from scipy.optimize import brentq
 
-from vaultlib.kinematics import moment_of_inertia
-from vaultlib.postflight import exact as pf
-from vaultlib.segments import BodyModel
+from vaultlib.postflight.tuck import (
+    AIMS,
+    TrialTuck,
+    TuckSolution,
+    TurnsOutOfReach,
+    tuck_depth_for_turns,
+    tuck_flight,
+    tuck_for_somersaults,
+    tuck_from_trial,
+)
 
 __all__ = [
-    "TrialTuck", "tuck_from_trial", "tuck_flight", "tuck_depth_for_turns", "OBSERVATIONS",
-    "pushoff_metrics", "pushoff_observations", "animation_frames", "resample", "resample_phases",
+    "TrialTuck", "tuck_from_trial", "tuck_flight", "tuck_depth_for_turns", "TurnsOutOfReach",
+    "TuckSolution", "tuck_for_somersaults", "AIMS", "OBSERVATIONS", "pushoff_metrics",
+    "pushoff_observations", "animation_frames", "resample", "resample_phases",
 ]  # fmt: skip
-
-
-@dataclass(frozen=True, eq=False)
-class TrialTuck:
-    """A tuck taken from a trial's postflight (poses in rad, times normalized over the flight).
-
-    Attributes
-    ----------
-    tuck_pose, landing_pose : ndarray, shape (4,)
-        x4..x7 (rad) at the trial's smallest moment of inertia and at landing.
-    u_tucked, u_opening : float
-        Normalized flight times at which the tuck is reached and left: the first and last
-        frames whose moment of inertia is within ``within`` of its smallest value.
-    smallest_inertia, mean_inertia : float
-        Smallest and harmonic-mean (over the frames) moment of inertia (kg m^2).
-    turns : float
-        The trial's somersault rotation from take-off to landing (turns, positive forward).
-    """
-
-    tuck_pose: np.ndarray
-    landing_pose: np.ndarray
-    u_tucked: float
-    u_opening: float
-    smallest_inertia: float
-    mean_inertia: float
-    turns: float
-
-
-def tuck_from_trial(post_q, body: BodyModel, *, within: float = 0.1) -> TrialTuck:
-    """The tuck of a trial's postflight, from take-off (first frame) to landing (last).
-
-    Parameters
-    ----------
-    post_q : array_like, shape (n, 7)
-        Generalized coordinates (m, rad) from take-off to landing, equally spaced in time.
-    body : BodyModel
-    within : float, keyword-only
-        Fraction of the range I(take-off) - min I above min I counted as "tucked", in (0, 1).
-
-    Returns
-    -------
-    TrialTuck
-    """
-    q = np.asarray(post_q, dtype=float)
-    if q.ndim != 2 or q.shape[1] != 7 or len(q) < 3 or not np.all(np.isfinite(q)):
-        raise ValueError(f"post_q: expected finite shape (n >= 3, 7), got {q.shape}")
-    if not 0.0 < within < 1.0:
-        raise ValueError(f"within: must lie in (0, 1), got {within!r}")
-    inertia = moment_of_inertia(q, body)
-    lo = inertia.min()
-    if inertia[0] <= lo:
-        raise ValueError("post_q: the moment of inertia never falls below its take-off value")
-    near = np.flatnonzero(inertia <= lo + within * (inertia[0] - lo))
-    u = np.linspace(0.0, 1.0, len(q))
-    return TrialTuck(
-        tuck_pose=q[np.argmin(inertia), 3:].copy(),
-        landing_pose=q[-1, 3:].copy(),
-        u_tucked=float(u[near[0]]),
-        u_opening=float(u[near[-1]]),
-        smallest_inertia=float(lo),
-        mean_inertia=float(1.0 / np.mean(1.0 / inertia)),
-        turns=float((q[-1, 2] - q[0, 2]) / (2 * np.pi)),
-    )
-
-
-def tuck_flight(q0, qdot0, tuck: TrialTuck, t, body: BodyModel, *, depth: float = 1.0):
-    """Exact free flight from a take-off state with a trial's tuck scaled by ``depth``.
-
-    Parameters
-    ----------
-    q0, qdot0 : array_like, shape (7,)
-        Take-off state at ``t[0]`` (joint rates zero: the tuck starts from rest).
-    tuck : TrialTuck
-    t : array_like, shape (n,)
-        Increasing times (s) from take-off ``t[0]`` to landing ``t[-1]``.
-    body : BodyModel
-    depth : float, keyword-only
-        1 is the trial's tuck pose, 0 keeps the take-off pose; the tuck pose is
-        ``q0[3:] + depth * (tuck.tuck_pose - q0[3:])``, held between the trial's normalized
-        times ``tuck.u_tucked`` and ``tuck.u_opening``, then opened to ``tuck.landing_pose``.
-
-    Returns
-    -------
-    vaultlib.postflight.FlightResult
-    """
-    if not np.isfinite(depth):
-        raise ValueError(f"depth: must be finite, got {depth!r}")
-    t = np.asarray(t, dtype=float)
-    open_pose = np.asarray(q0, dtype=float)[3:]
-    t0, span = t[0], t[-1] - t[0]
-    prof = pf.tuck_profile(
-        t, (t0, t0 + tuck.u_tucked * span), (t0 + tuck.u_opening * span, t[-1]),
-        open_pose + depth * (tuck.tuck_pose - open_pose), open_pose,
-        landing_pose=tuck.landing_pose,
-    )  # fmt: skip
-    return pf.exact_flight(q0, qdot0, prof, t, body)
-
-
-def tuck_depth_for_turns(
-    q0, qdot0, tuck: TrialTuck, t, body: BodyModel, *, turns: float = 1.5,
-    bracket: tuple[float, float] = (0.0, 1.0), xtol: float = 1e-6,
-) -> float:  # fmt: skip
-    """Depth of :func:`tuck_flight` at which the exact flight turns ``turns`` somersaults.
-
-    Parameters
-    ----------
-    q0, qdot0, tuck, t, body
-        As for :func:`tuck_flight`.
-    turns : float, keyword-only
-        Somersaults wanted at ``t[-1]`` (turns, > 0).
-    bracket : (float, float), keyword-only
-        Depths between which the answer is sought; the turns at the two ends must straddle
-        ``turns``.
-    xtol : float, keyword-only
-        Tolerance on the depth (brentq).
-
-    Returns
-    -------
-    float
-        The depth, found by :func:`scipy.optimize.brentq`.
-    """
-    if not np.isfinite(turns) or turns <= 0:
-        raise ValueError(f"turns: must be a positive number, got {turns!r}")
-    lo, hi = (float(b) for b in bracket)
-    if not lo < hi:
-        raise ValueError(f"bracket: need lo < hi, got {bracket!r}")
-
-    def excess(d: float) -> float:
-        return tuck_flight(q0, qdot0, tuck, t, body, depth=d).turns - turns
-
-    f_lo, f_hi = excess(lo), excess(hi)
-    if np.sign(f_lo) == np.sign(f_hi):
-        raise ValueError(
-            f"turns: {turns} is not between the {f_lo + turns:.3f} and {f_hi + turns:.3f} "
-            f"turns of depths {lo} and {hi} (bracket)"
-        )
-    return float(brentq(excess, lo, hi, xtol=xtol))
 
 
 # The thesis's observations on Figures IV.7-IV.10: (metric, the simulation's value is ...

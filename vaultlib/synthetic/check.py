@@ -1,4 +1,4 @@
-"""What the book shows of the synthetic reconstruction: Table IV.1 check, reaction, noise counts.
+"""What the book shows of the synthetic reconstruction: Table IV.1, somersaults, reaction, noise.
 
 Everything here reads the committed files (:func:`vaultlib.synthetic.load_truth`,
 :func:`vaultlib.film.load_trial`) and recomputes with :mod:`vaultlib.kinematics`; nothing is
@@ -12,6 +12,7 @@ import pandas as pd
 
 from vaultlib import film
 from vaultlib import kinematics as kin
+from vaultlib import postflight as pf
 from vaultlib.constants import G
 from vaultlib.segments import BodyModel, thesis_body
 from vaultlib.synthetic.build import TRIALS, TruthTrial, load_truth, targets
@@ -74,6 +75,30 @@ def table_iv1_check(directory=None) -> pd.DataFrame:
     df = pd.DataFrame(rows, columns=["trial", "variable", "thesis", "reconstruction", "role"])
     df["rel_error"] = df["reconstruction"] / df["thesis"] - 1
     return df.set_index(["trial", "variable"])
+
+
+def postflight(truth: TruthTrial) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """A truth's postflight, take-off to landing (both frames): t (n,) s, q and qdot (n, 7)."""
+    rows = slice(truth.events["takeoff"], truth.events["landing"] + 1)
+    return truth.time[rows], truth.q[rows], truth.qd[rows]
+
+
+def somersault_report(directory=None, *, body: BodyModel | None = None) -> pd.DataFrame:
+    """Somersaults of each truth's postflight, counted on the trunk and, for comparison, others.
+
+    Returns
+    -------
+    pandas.DataFrame
+        Index trial; the columns of :func:`vaultlib.postflight.somersault_counts`: ``trunk``
+        (the count), ``whole body`` (-integral(H / I dt) / 2 pi, the cross-check),
+        ``forearm (x3)`` (a comparison only), all in turns (positive forward), and
+        ``landing trunk (deg)``, the trunk's angle from the upright vertical at landing.
+    """
+    body = thesis_body() if body is None else body
+    rows = {}
+    for name in TRIALS:
+        rows[name] = pf.somersault_counts(*postflight(load_truth(name, directory)), body)
+    return pd.DataFrame(rows).T
 
 
 def reaction_force(truth: TruthTrial, *, n: int = 201, body: BodyModel | None = None):
