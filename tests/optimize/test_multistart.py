@@ -121,3 +121,19 @@ def test_compare_solvers_on_equal_terms():
     assert len(ref.starts) <= c.de_feasible <= de["evaluations"]  # the starts are feasible
     with pytest.raises(ValueError, match="at least 5 starts"):
         compare_solvers(search_from(ref.starts[:2], ref.problem, maxiter=2))
+
+
+@pytest.mark.parametrize("objective", ["full", "penalties"])
+@pytest.mark.parametrize("formulation", ["physical", "as_printed"])
+def test_one_point_in_floats_equals_its_batch_of_one(formulation, objective):
+    # the local searches evaluate single points in plain floats, where they used a batch of
+    # one before: the two must give the same numbers, bit for bit, or the searches' paths
+    # (and the chapters' numbers) would change with the speed-up
+    p = smooth_problem(BOUNDS, formulation=formulation, objective=objective)
+    z = p.scaling.to_z(spread_starts(16, BOUNDS, seed=3))
+    z = np.vstack([z, np.clip(z + np.random.default_rng(3).normal(0, 0.05, z.shape), 0, 1)])
+    for k, zk in enumerate(z):
+        r, ex = p.reward_and_excess(zk)
+        rows_r, rows_ex = p.reward_and_excess(zk[None])
+        assert np.ndim(r) == 0 and ex.shape == (8,)
+        assert r == rows_r[0] and np.array_equal(ex, rows_ex[0]), k

@@ -111,9 +111,17 @@ class SmoothProblem:
         return t.j if self.objective == "full" else t.penalties
 
     def reward_and_excess(self, z) -> tuple[np.ndarray, np.ndarray]:
-        """-(J1 + J2) (0 for ``"penalties"``), (m,), and the band excesses (m, 8) at z (m, 43)."""
+        """-(J1 + J2) (0 for ``"penalties"``), (m,), and the band excesses (m, 8) at z (m, 43).
+
+        For one point z (43,): a float and (8,), computed in plain floats
+        (:func:`vaultlib.optimize.objective.evaluate`'s single-point path, the same numbers as
+        row 0 of ``z[None]``'s, in about half the time).
+        """
         t = self.terms(z)
-        reward = -(t.j1 + t.j2) if self.objective == "full" else np.zeros_like(t.j)
+        if self.objective == "full":
+            reward = -(t.j1 + t.j2)
+        else:
+            reward = 0.0 if np.ndim(t.j) == 0 else np.zeros_like(t.j)
         return reward, obj.band_excess(t, self.inputs)
 
     def constraints(self, z) -> np.ndarray:
@@ -201,9 +209,8 @@ class _Epigraph:
         if key == self.key:
             return self.r, self.ex
         if key != self.point_key:
-            r, ex = self.p.reward_and_excess(z[None])
             self.nfev += 1
-            self.point_key, self.point = key, (r[0], ex[0])
+            self.point_key, self.point = key, self.p.reward_and_excess(z)
         return self.point
 
     def fun(self, w, scale):
