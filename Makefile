@@ -24,7 +24,7 @@ CHROMIUM := /usr/bin/chromium
 UV_COMPILE = $(BIN)/uv pip compile --quiet --generate-hashes --python-version 3.11 \
 	--custom-compile-command "make lock"
 
-.PHONY: book test lint unit execute nbval browser chromium clean data notebooks lock \
+.PHONY: book test lint unit execute nbval browser browser-built chromium clean data notebooks lock \
 	test-slow test-lowest check-install
 
 # The environment, from the lock only: every package at its locked version, checked against its
@@ -83,8 +83,13 @@ nbval: execute
 		--nbval --nbval-current-env --nbval-sanitize-with tests/nbval_sanitize.cfg notebooks/
 
 # (built first when missing, here rather than by both pytest-xdist workers at once)
+BROWSER_TEST = $(BIN)/pytest -q -n $(JOBS) tests/browser
 browser: $(STAMP) chromium _build/html/index.html
-	$(BIN)/pytest -q -n $(JOBS) tests/browser
+	$(BROWSER_TEST)
+
+# make test's browser test: on the book this run builds, starting as soon as it is built
+browser-built: $(STAMP) chromium book
+	$(BROWSER_TEST)
 
 _build/html/index.html:
 	$(MAKE) --no-print-directory book
@@ -101,10 +106,10 @@ chromium:
 	$$sudo env DEBIAN_FRONTEND=noninteractive apt-get install -y -qq chromium >/dev/null
 
 # The checks, two at a time (make -j2): the chapters execute while lint and the unit tests run,
-# then nbval and the -W book build use that execution side by side; then the browser test.
+# then nbval and the -W book build use that execution, and the browser test starts on the book
+# as soon as it is built (while the unit tests may still run).
 test: $(STAMP) chromium
-	$(MAKE) --no-print-directory -j2 --output-sync=line nbval book lint unit
-	$(MAKE) --no-print-directory browser
+	$(MAKE) --no-print-directory -j2 --output-sync=line nbval lint unit browser-built
 
 # The lowest versions pyproject.toml allows, in a venv of their own: the unit tests and
 # doctests (not the chapters' stored outputs or the book, which the lock pins). Two tests
