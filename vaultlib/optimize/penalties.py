@@ -68,7 +68,9 @@ def distance_term(distance, r):
 
 
 def _band(v: float, low: float, high: float) -> float:
-    return (v - low) ** 2 if v < low else (v - high) ** 2 if v > high else 0.0
+    # d * d, as NumPy squares (x ** 2 on floats calls libm's pow, at times 1 ulp away)
+    d = v - low if v < low else v - high if v > high else 0.0
+    return d * d
 
 
 def point_terms(ycm: float, vh: float, vv: float, am: float, h: float, inputs) -> dict:
@@ -92,7 +94,8 @@ def point_terms(ycm: float, vh: float, vv: float, am: float, h: float, inputs) -
     dict
         height, tpsf, distance, vylb, vyub, p_vv, p_vh, p_dst, p_am, penalties, j1, j2, j.
     """
-    height = ycm + max(vv, 0.0) ** 2 / (2 * G)
+    up = max(vv, 0.0)
+    height = ycm + up * up / (2 * G)
     tpsf = (vv + math.sqrt(max(0.0, vv * vv + 2 * G * h))) / G
     distance = vh * tpsf
     vylb = max(VV_RANGE[0], math.sqrt(2 * G * max(0.0, CM_PEAK_RANGE[0] - ycm)))
