@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable
 
 import numpy as np
@@ -157,19 +158,22 @@ def minimize_complex(
 
     hist_f, hist_s, hist_n = [], [], []
     status, count, nit = 1, 0, 0
+    index = np.arange(k)
+    low_in, high_in = low + delta, high - delta
     while nit < maxiter:
-        h = int(np.argmax(f))
-        others = np.arange(k) != h
-        c = V[others].mean(axis=0)
-        fmax_others = f[others].max()
+        h = int(f.argmax())
+        others = index != h
+        c = np.add.reduce(V[others], axis=0)  # the mean, as ndarray.mean computes it
+        c /= k - 1
+        fmax_others = float(f[others].max())
         xr = (1.0 + alpha) * c - alpha * V[h]
-        xr = np.where(xr < low, low + delta, np.where(xr > high, high - delta, xr))
+        xr = np.where(xr < low, low_in, np.where(xr > high, high_in, xr))
         xr = _toward(xr, c, prob)
-        fr = prob.values(xr[None, :])[0] if xr is not None else np.inf
+        fr = prob.value(xr) if xr is not None else math.inf
         contractions = 0
         while xr is not None and fr > fmax_others and contractions < _MAX_HALVINGS:
             xr = _toward(0.5 * (xr + c), c, prob)
-            fr = prob.values(xr[None, :])[0] if xr is not None else np.inf
+            fr = prob.value(xr) if xr is not None else math.inf
             contractions += 1
         if xr is None:
             status = 3
@@ -179,7 +183,7 @@ def minimize_complex(
             break
         V[h], f[h] = xr, fr
         nit += 1
-        best = int(np.argmin(f))
+        best = int(f.argmin())
         spread = f.max() - f.min()
         hist_f.append(f[best])
         hist_s.append(spread)

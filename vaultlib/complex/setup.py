@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 _MAX_HALVINGS = 40  # bound on consecutive moves halfway to the centroid (distance x 2**-40)
@@ -35,6 +37,19 @@ class _Problem:
             raise ValueError(f"fun: non-finite value {f[bad]} at x = {X[bad].tolist()}")
         return f
 
+    def value(self, x: np.ndarray) -> float:
+        """Objective at one point x (n,), as :meth:`values` of ``x[None, :]`` (same call)."""
+        if self.vectorized:
+            self.nfev += 1
+            f = np.asarray(self.fun(x[None, :].copy()), dtype=float)
+            if f.shape != (1,):
+                raise ValueError(f"fun: vectorized fun must return shape (1,), got {f.shape}")
+            f = float(f[0])
+            if not math.isfinite(f):
+                raise ValueError(f"fun: non-finite value {f} at x = {x.tolist()}")
+            return f
+        return float(self.values(x[None, :])[0])
+
     def slack(self, x: np.ndarray) -> np.ndarray:
         """Implicit-constraint values at one point, shape (p,) (empty if no constraints)."""
         if self.cons is None:
@@ -62,6 +77,18 @@ class _Problem:
             if first_only and ok[i]:
                 break
         return ok
+
+    def feasible_one(self, x: np.ndarray) -> bool:
+        """Whether one point x (n,) meets every implicit constraint: :meth:`feasible` of
+        ``x[None, :]``, without its batch bookkeeping (the Complex checks one point a step)."""
+        if self.cons is None:
+            return True
+        if self.vectorized:
+            self.ncev += 1
+            g = np.asarray(self.cons(x[None, :].copy()), dtype=float)
+        else:
+            g = self.slack(x)
+        return bool((g >= 0.0).all())
 
 
 def _check_inputs(bounds, x0, k, alpha, beta, gamma, delta, maxiter):
@@ -153,7 +180,7 @@ def _check_initial(initial, x0, low, high, k, prob) -> np.ndarray:
 def _toward(x, c, prob):
     """Move x halfway to c until it meets the implicit constraints; None if it never does."""
     for _ in range(_MAX_HALVINGS + 1):
-        if prob.feasible(x[None, :])[0]:
+        if prob.feasible_one(x):
             return x
         x = 0.5 * (x + c)
     return None
