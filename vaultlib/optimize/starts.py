@@ -16,6 +16,7 @@ Scaled variables z in [0, 1]^43 map each coefficient and t_c from its explicit b
 
 from __future__ import annotations
 
+import pickle
 from dataclasses import dataclass
 
 import numpy as np
@@ -26,6 +27,8 @@ from vaultlib.optimize import implicit, ritz
 from vaultlib.optimize.implicit import ProblemBounds
 
 INTERIOR_MARGIN = 1e-3  # relative margin kept by the projection of a fitted start
+SPREAD_MEMO = 8  # calls of spread_complex remembered in a process (each k x 43 floats)
+_spread_memo: dict = {}  # (k, max_weight, bounds, generator state) -> (points, state after)
 
 
 @dataclass(frozen=True)
@@ -133,7 +136,12 @@ def feasible_start(t_c: float, bounds: ProblemBounds | None = None) -> StartPoin
     b = ProblemBounds.thesis() if bounds is None else bounds
     b.check()
     t_c = _check_tc(t_c, b)
-    aw, up_lo, up_hi = lp_rows(t_c, b)
+    return _max_margin(t_c, b, lp_rows(t_c, b), Scaling.from_bounds(b))
+
+
+def _max_margin(t_c: float, b: ProblemBounds, rows, sc: Scaling) -> StartPoint:
+    """:func:`feasible_start` on checked inputs, given ``lp_rows(t_c, b)`` and b's scaling."""
+    aw, up_lo, up_hi = rows
     n = aw.shape[1]
     eye = np.eye(n)
     ones = np.ones((len(aw), 1))
@@ -145,7 +153,7 @@ def feasible_start(t_c: float, bounds: ProblemBounds | None = None) -> StartPoin
     if res.status != 0:
         raise ValueError(f"feasible_start: linprog failed at t_c = {t_c:g} s: {res.message}")
     z = np.append(res.x[:n], (t_c - b.t_c[0]) / (b.t_c[1] - b.t_c[0]) if b.t_c[1] > b.t_c[0] else 0)
-    x = np.append(Scaling.from_bounds(b).to_x(z)[:-1], t_c)
+    x = np.append(sc.to_x(z)[:-1], t_c)
     if res.x[-1] < 0:
         bad = implicit.violations(x, b)
         raise ValueError(
@@ -263,7 +271,13 @@ def spread_complex(
 
     .. math:: z = w z_b + (1 - w) z_i, \\qquad w \\sim U(0, w_{max}),
 
-    lies in P by convexity with a strictly positive margin. 2k small LPs (~10 ms each).
+    lies in P by convexity with a strictly positive margin. 2k small LPs (~3 ms each).
+
+    The same call (k, bounds, max_weight and the generator's state) within one process is
+    answered from memory (the last :data:`SPREAD_MEMO` calls): the same points (a copy) and
+    the generator left in the same state as a fresh computation (chapter 4 draws the same
+    initial complexes for both readings). The memory is the process's: it never outlives
+    the code that filled it.
 
     Examples
     --------
@@ -278,19 +292,34 @@ def spread_complex(
     b = ProblemBounds.thesis() if bounds is None else bounds
     b.check()
     rng = np.random.default_rng(seed)
+    key = (int(k), float(max_weight), _bounds_key(b), pickle.dumps(rng.bit_generator.state))
+    if key in _spread_memo:
+        out, state = _spread_memo[key]
+        rng.bit_generator.state = state
+        return out.copy()
     lo_tc, hi_tc = b.t_c
     out = np.empty((int(k), ritz.N_VARS))
     for j in range(int(k)):
         t_c = float(lo_tc + rng.uniform() * (hi_tc - lo_tc))
         out[j] = _spread_point(t_c, b, rng, max_weight)
+    while len(_spread_memo) >= SPREAD_MEMO:
+        del _spread_memo[next(iter(_spread_memo))]  # the oldest
+    _spread_memo[key] = (out.copy(), rng.bit_generator.state)
     return out
+
+
+def _bounds_key(b: ProblemBounds) -> tuple:
+    """Every number of b, exactly (shapes and bytes), as a hashable key."""
+    arrays = (b.lower, b.upper, b.coef_lower, b.coef_upper, b.t_c)
+    return tuple((np.shape(a), np.asarray(a, dtype=float).tobytes()) for a in arrays)
 
 
 def _spread_point(t_c: float, b: ProblemBounds, rng: np.random.Generator, max_weight: float):
     """One feasible point at t_c: a random LP vertex mixed with the max-margin point."""
     sc = Scaling.from_bounds(b)
-    z_i = sc.to_z(feasible_start(t_c, b).x)[:-1]
-    aw, up_lo, up_hi = lp_rows(t_c, b)
+    rows = lp_rows(t_c, b)
+    z_i = sc.to_z(_max_margin(_check_tc(t_c, b), b, rows, sc).x)[:-1]
+    aw, up_lo, up_hi = rows
     cost = rng.standard_normal(aw.shape[1])
     res = linprog(
         cost, A_ub=np.vstack([-aw, aw]), b_ub=np.concatenate([up_lo, up_hi]),
