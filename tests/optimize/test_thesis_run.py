@@ -8,13 +8,14 @@ import pytest
 
 from vaultlib import thesis
 from vaultlib.complex import minimize_complex
-from vaultlib.optimize import implicit, reproduce_thesis, ritz
+from vaultlib.optimize import implicit, reproduce_thesis, ritz, scaled_problem, starts
 from vaultlib.optimize import objective as ob
 from vaultlib.optimize.implicit import ProblemBounds
 from vaultlib.optimize.local import solve_local
 from vaultlib.optimize.multistart import multistart
 from vaultlib.optimize.problem import fd_gradient
-from vaultlib.optimize.starts import Scaling, StartPoint, feasible_start, project
+from vaultlib.optimize.starts import Scaling, StartPoint, feasible_start, project, spread_starts
+from vaultlib.optimize.thesis_run import _point_path
 
 BOUNDS = ProblemBounds.thesis()
 
@@ -113,6 +114,7 @@ def test_spread_complex_stays_wide_box_collapses(short_run, short_box_run):
 
 
 def test_reproduction_is_deterministic(short_run):
+    starts._spread_memo.clear()  # recompute the initial complexes too
     again = reproduce_thesis("physical", seed=1, maxiter=300)
     np.testing.assert_array_equal(again.x, short_run.x)
     # run i uses child i of SeedSequence(seed), so one run of seed 2 compares with run 1
@@ -151,3 +153,15 @@ def test_reported_optimum_is_the_best_of_its_runs(short_run):
 def test_options_are_keyword_only(function, options):
     params = inspect.signature(function).parameters
     assert all(params[o].kind is inspect.Parameter.KEYWORD_ONLY for o in options)
+
+
+def test_one_point_takes_the_single_point_path():
+    # the Complex evaluates one point a step as a batch (1, 43): it goes to the objective's
+    # single-point path (43,); larger batches go to the population path unchanged
+    fun, _, sc = scaled_problem(BOUNDS, formulation="physical", objective="full")
+    z = sc.to_z(spread_starts(3, seed=5))
+    routed = _point_path(fun)
+    one = routed(z[:1])
+    assert isinstance(one, np.ndarray) and one.shape == (1,) and one.dtype == float
+    assert one[0] == fun(z[0])
+    np.testing.assert_array_equal(routed(z), fun(z))

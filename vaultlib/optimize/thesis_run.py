@@ -111,7 +111,7 @@ def _runs(fun, cons, sc, b, z, children, initial, beta, maxiter, progress):
             verts = sc.to_z(spread_complex(2 * ritz.N_VARS - 1, b, seed=rng))
             verts = np.vstack([z0, np.clip(verts, 0.0, 1.0)])
         res = minimize_complex(
-            fun,
+            _point_path(fun),
             box,
             cons,
             x0=z0,
@@ -128,3 +128,13 @@ def _runs(fun, cons, sc, b, z, children, initial, beta, maxiter, progress):
         if progress:
             print(f"run {i + 1}: J = {res.fun:.6g} after {res.nit} iterations ({res.message})")
     return results, nfev, z
+
+
+def _point_path(fun):
+    """``fun`` with a batch of one row (the Complex's every iteration) evaluated as a single
+    point (43,): :func:`vaultlib.optimize.objective.evaluate`'s plain-float path."""
+
+    def one_or_many(z):
+        return np.array([fun(z[0])]) if len(z) == 1 else fun(z)
+
+    return one_or_many
