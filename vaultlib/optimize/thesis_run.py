@@ -12,6 +12,7 @@ relative to each box).
 from __future__ import annotations
 
 import time
+from collections.abc import Callable
 
 import numpy as np
 from threadpoolctl import threadpool_limits
@@ -130,11 +131,25 @@ def _runs(fun, cons, sc, b, z, children, initial, beta, maxiter, progress):
     return results, nfev, z
 
 
-def _point_path(fun):
-    """``fun`` with a batch of one row (the Complex's every iteration) evaluated as a single
-    point (43,): :func:`vaultlib.optimize.objective.evaluate`'s plain-float path."""
+def _point_path(fun: Callable) -> Callable:
+    """A vectorized objective whose batches of one row go to its single-point path.
 
-    def one_or_many(z):
+    Parameters
+    ----------
+    fun : callable
+        Scaled objective of :func:`vaultlib.optimize.problem.scaled_problem`: z (43,) -> float,
+        z (m, 43) -> (m,).
+
+    Returns
+    -------
+    callable
+        z (m, 43) -> (m,): ``fun(z)``, except that a single row (the Complex evaluates one
+        point a step) is evaluated as ``fun(z[0])``, the plain-float path of
+        :func:`vaultlib.optimize.objective.evaluate` (~30 % less CPU per point than a
+        population of one), the same formulas in the same order.
+    """
+
+    def one_or_many(z: np.ndarray) -> np.ndarray:
         return np.array([fun(z[0])]) if len(z) == 1 else fun(z)
 
     return one_or_many
