@@ -70,6 +70,15 @@ def test_study_tables(study, truth):
     assert list(study.oracle().index) == list(COORDINATES)
 
 
+def test_study_chooses_as_choose_cutoff_does_column_by_column(study, truth):
+    raw = cutoff_study.realisation(truth, seed=0).raw
+    for m in cutoff_study.METHODS:  # batched over the columns, the same numbers bit for bit
+        expect = [
+            cutoff_study.choose_cutoff(x, truth.fps, m, grid=np.arange(1.0, 21.0)) for x in raw.T
+        ]
+        np.testing.assert_array_equal(study.chosen_for(m, 0), expect)
+
+
 def test_study_is_deterministic(study, truth):
     again = cutoff_study.selector_study(truth, [1], oracle_grid=GRID, grid=np.arange(1.0, 21.0))
     pd.testing.assert_frame_equal(

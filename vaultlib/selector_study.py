@@ -26,13 +26,13 @@ from vaultlib import assessment, kinematics
 from vaultlib.film import Trial, body_for
 from vaultlib.smoothing import filters as smoothing
 from vaultlib.smoothing import smooth_trial
-from vaultlib.smoothing.cutoff import METHODS, select_cutoff
+from vaultlib.smoothing.columns import select_cutoffs
+from vaultlib.smoothing.cutoff import GRID_METHODS, METHODS, select_cutoff
 from vaultlib.smoothing.explorer_data import COORDINATES, DERIVATIVES, ExplorerData
-from vaultlib.smoothing.truth import error_against_truth
+from vaultlib.smoothing.truth import errors_against_truth
 from vaultlib.synthetic.noise import digitize
 
 TAKEOFF = ("HVTO", "VVTO", "AMPSF")  # the take-off state the optimization starts from
-GRID_METHODS = ("sign_changes", "residual", "whiteness")  # selectors that search a grid
 
 
 def choose_cutoff(x, /, fs: float, method: str, *, grid=None) -> float:
@@ -218,10 +218,10 @@ def selector_study(
     for seed in seeds:
         _, raw, true = realisation(truth, seed=seed, **(noise or {}))
         fs = truth.fps
-        best = [error_against_truth(raw, true, fs, oracle_grid, derivative=n)
-                for n in range(3)]  # fmt: skip
+        best = errors_against_truth(raw, true, fs, oracle_grid, derivatives=range(3))
+        picked = select_cutoffs(raw, fs, methods, cutoffs=grid)  # choose_cutoff per column
         for m in methods:
-            chosen[(seed, m)] = [choose_cutoff(x, fs, m, grid=grid) for x in raw.T]
+            chosen[(seed, m)] = [f if f < fs / 2 else np.nan for f in picked[m].tolist()]
         picks = [chosen[(seed, m)] for m in methods] + [[f] * len(COORDINATES) for f in fixed]
         for k, coord in enumerate(COORDINATES):
             at = np.array([rms_errors(raw[:, k], true[:, k], fs, p[k]) for p in picks])  # (c, 3)

@@ -7,7 +7,7 @@ from signals import band_limited
 from vaultlib import smoothing
 from vaultlib.smoothing import central_difference
 from vaultlib.smoothing import truth as truth_error
-from vaultlib.smoothing.truth import error_against_truth, oracle_cutoff
+from vaultlib.smoothing.truth import error_against_truth, errors_against_truth, oracle_cutoff
 
 FS = 100.0  # Hz, the thesis's film rate
 
@@ -66,3 +66,21 @@ def test_smoothing_re_exports_the_truth_error_names():
     """Notebooks call smoothing.error_against_truth: truth_error's function."""
     for name in ["TruthError", "error_against_truth", "oracle_cutoff"]:
         assert getattr(smoothing, name) is getattr(truth_error, name), name
+
+
+@pytest.mark.parametrize("options", [{}, {"trim": 5, "padlen": 20}])
+def test_errors_against_truth_are_error_against_truth_per_derivative(options):
+    (r1, t1), (r2, t2) = _band_limited(4, sigma=0.01), _band_limited(5, sigma=0.03)
+    raw, truth = np.column_stack([r1, r2]), np.column_stack([t1, t2])
+    fc = np.linspace(2.0, 30.0, 15)
+    both = errors_against_truth(raw, truth, FS, fc, derivatives=(2, 0), **options)
+    assert [e.derivative for e in both] == [2, 0]
+    for e in both:  # one filtering per cut-off for all derivatives: the same numbers
+        one = error_against_truth(raw, truth, FS, fc, derivative=e.derivative, **options)
+        np.testing.assert_array_equal(e.rms, one.rms)
+        np.testing.assert_array_equal(e.oracle, one.oracle)
+    (single,) = errors_against_truth(r1, t1, FS, fc, derivatives=[1])
+    assert single.oracle == error_against_truth(r1, t1, FS, fc, derivative=1).oracle
+    for bad in ((), (3,), (0, -1)):
+        with pytest.raises(ValueError, match="derivatives"):
+            errors_against_truth(r1, t1, FS, fc, derivatives=bad)

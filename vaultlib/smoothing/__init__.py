@@ -22,10 +22,15 @@ from vaultlib.smoothing.filters import (
     winter_correction,
 )
 from vaultlib.smoothing.trial import SmoothedTrial, smooth_trial
-from vaultlib.smoothing.truth import TruthError, error_against_truth, oracle_cutoff
+from vaultlib.smoothing.truth import (
+    TruthError,
+    error_against_truth,
+    errors_against_truth,
+    oracle_cutoff,
+)
 
 __all__ = [
     "PADTYPES", "butterworth", "butterworth_sos", "central_difference", "derivative",
     "spline_derivative", "winter_correction", "select_cutoff", "SmoothedTrial", "smooth_trial",
-    "TruthError", "error_against_truth", "oracle_cutoff",
+    "TruthError", "error_against_truth", "errors_against_truth", "oracle_cutoff",
 ]  # fmt: skip

@@ -27,6 +27,7 @@ from vaultlib.smoothing.gcv import GCVSpline as GCVSpline  # re-exported
 from vaultlib.smoothing.gcv import gcv_spline
 
 METHODS = ("sign_changes", "residual", "spectrum", "gcv", "whiteness")
+GRID_METHODS = ("sign_changes", "residual", "whiteness")  # the selectors that search a grid
 
 
 def default_cutoffs(fs: float) -> np.ndarray:
@@ -49,8 +50,18 @@ def _prepare(x, fs, cutoffs, *, min_samples: int = 10):
 
 
 def _residuals(a, fs, fc, order, correct):
-    """Residuals raw - smoothed, one row per cut-off, shape (m, n)."""
-    return np.array([a - butterworth(a, fs, f, order=order, correct=correct) for f in fc])
+    """Residuals raw - smoothed, one row per cut-off: (m, n) for a of (n,), (k, m, n) for (n, k).
+
+    For (n, k) the filter runs once per cut-off over all k columns; column j's residuals are
+    ``_residuals(a[:, j], ...)`` exactly (the filter treats columns independently), and each
+    ``[j]`` is C-contiguous like the 1-D result.
+    """
+    if a.ndim == 1:
+        return np.array([a - butterworth(a, fs, f, order=order, correct=correct) for f in fc])
+    out = np.empty((a.shape[1], len(fc), a.shape[0]))
+    for i, f in enumerate(fc):
+        out[:, i, :] = (a - butterworth(a, fs, f, order=order, correct=correct)).T
+    return out
 
 
 def _first_crossing(fc, values, level, *, name: str) -> float:
@@ -103,10 +114,15 @@ def sign_change_cutoff(
     cut-off is where the count first reaches (n - 1)/2, linearly interpolated on the grid.
     """
     a, fs, fc = _prepare(x, fs, cutoffs)
-    counts = np.array([sign_change_count(r, 0 * r) for r in _residuals(a, fs, fc, order, correct)])
-    expected = (len(a) - 1) / 2.0
+    return _sign_change_selection(len(a), fc, _residuals(a, fs, fc, order, correct))
+
+
+def _sign_change_selection(n: int, fc, residuals) -> SignChangeSelection:
+    """:func:`sign_change_cutoff` from the residuals (m, n) of a record of n samples."""
+    counts = np.array([sign_change_count(r, 0 * r) for r in residuals])
+    expected = (n - 1) / 2.0
     f = _first_crossing(fc, counts.astype(float), expected, name="sign-change count")
-    return SignChangeSelection(f, fc, counts, expected, float(np.sqrt(len(a) - 1) / 2.0))
+    return SignChangeSelection(f, fc, counts, expected, float(np.sqrt(n - 1) / 2.0))
 
 
 @dataclass(frozen=True)
@@ -141,18 +157,26 @@ def residual_analysis(
     equals the noise that the filter lets through.
     """
     a, fs, fc = _prepare(x, fs, cutoffs)
+    fit = _fit_grid(fs, fit_range)
+    at_fit, at_fc = (_residuals(a, fs, f, order, correct) for f in (fit, fc))
+    return _residual_selection(fc, at_fc, fit, at_fit)
+
+
+def _fit_grid(fs: float, fit_range) -> np.ndarray:
+    """The 20 cut-offs (Hz) of :func:`residual_analysis`'s noise line."""
     lo, hi = (fs / 8.0, fs / 4.0) if fit_range is None else map(float, fit_range)
     if not 0 < lo < hi < fs / 2:
         raise ValueError(f"fit_range must satisfy 0 < low < high < fs/2, got ({lo:g}, {hi:g})")
+    return np.linspace(lo, hi, 20)
 
-    def rms(freqs):
-        return np.sqrt(np.mean(_residuals(a, fs, freqs, order, correct) ** 2, axis=1))
 
-    grid = np.linspace(lo, hi, 20)
-    slope, intercept = np.polyfit(grid, rms(grid), 1)
-    r = rms(fc)
+def _residual_selection(fc, residuals, fit, fit_residuals) -> ResidualAnalysis:
+    """:func:`residual_analysis` from the residuals (m, n) at ``fc`` and (20, n) at ``fit``."""
+    slope, intercept = np.polyfit(fit, np.sqrt(np.mean(fit_residuals**2, axis=1)), 1)
+    r = np.sqrt(np.mean(residuals**2, axis=1))
     f = _first_crossing(fc, r, intercept, name="RMS residual")
-    return ResidualAnalysis(f, fc, r, float(intercept), float(slope), (lo, hi))
+    fit_range = (float(fit[0]), float(fit[-1]))
+    return ResidualAnalysis(f, fc, r, float(intercept), float(slope), fit_range)
 
 
 @dataclass(frozen=True)
@@ -285,7 +309,13 @@ def whiteness_cutoff(
         raise ValueError(f"alpha must be in (0, 1), got {alpha}")
     if rule not in ("closest", "lowest"):
         raise ValueError(f"rule must be 'closest' or 'lowest', got {rule!r}")
-    tests = [whiteness(r, max_lag=max_lag) for r in _residuals(a, fs, fc, order, correct)]
+    residuals = _residuals(a, fs, fc, order, correct)
+    return _whiteness_selection(fc, residuals, rule=rule, max_lag=max_lag, alpha=alpha)
+
+
+def _whiteness_selection(fc, residuals, *, rule, max_lag, alpha) -> WhitenessSelection:
+    """:func:`whiteness_cutoff` from the residuals (m, n) at ``fc``."""
+    tests = [whiteness(r, max_lag=max_lag) for r in residuals]
     q = np.array([w.q for w in tests])
     p = np.array([w.pvalue for w in tests])
     dw = np.array([w.durbin_watson for w in tests])

@@ -15,6 +15,8 @@ cut-offs in Hz, ``dt`` in s; inputs are never modified.
 
 from __future__ import annotations
 
+import functools
+
 import numpy as np
 from scipy import interpolate, signal
 
@@ -77,7 +79,20 @@ def butterworth_sos(
     if correct:
         c = winter_correction(int(order), passes)
         design = fs / np.pi * np.arctan(np.tan(np.pi * cutoff / fs) / c)
-    return signal.butter(int(order), design, btype="low", fs=fs, output="sos")
+    return _butter_sos(int(order), float(design), fs).copy()
+
+
+@functools.lru_cache(maxsize=1024)
+def _butter_sos(order: int, cutoff: float, fs: float) -> np.ndarray:
+    """``signal.butter(order, cutoff, fs=fs, output="sos")``, designed once per process.
+
+    A filter is designed from three numbers only, and the cut-off searches and Monte Carlo of
+    chapter 3 ask for the same few thousand times (the design costs about as much as the
+    filtering of a film). The array is read-only; :func:`butterworth_sos` hands out copies.
+    """
+    sos = signal.butter(order, cutoff, btype="low", fs=fs, output="sos")
+    sos.flags.writeable = False
+    return sos
 
 
 def butterworth(

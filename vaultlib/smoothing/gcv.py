@@ -12,7 +12,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from scipy import interpolate, optimize
+from scipy import interpolate, linalg, optimize
 
 from vaultlib.smoothing.filters import _as_signal
 
@@ -59,12 +59,13 @@ def gcv_spline(x, /, t) -> GCVSpline:
         raise ValueError(f"t must be strictly increasing with shape ({len(a)},)")
     dt = float(np.mean(np.diff(tt)))
     u = (tt - tt[0]) / dt  # GCV in sample units: scipy searches lam in (0, n), not scale-free
-    lam_u = _gcv_lam(u, a, interpolate.make_smoothing_spline(u, a, lam=None)(u))
+    bands = _SplineBands(u)
+    lam_u = _gcv_lam(bands, a, interpolate.make_smoothing_spline(u, a, lam=None)(u))
     lam = lam_u * dt**3  # the same smoother with t in seconds
     spline = interpolate.make_smoothing_spline(tt, a, lam=lam)
     impulse = np.zeros(len(a))
     impulse[len(a) // 2] = 1.0
-    h = interpolate.make_smoothing_spline(u, impulse, lam=lam_u)(u)
+    h = bands.fit(impulse, lam_u)
     nfft = max(8192, 16 * len(a))
     gain = np.abs(np.fft.rfft(h, nfft))
     freqs = np.fft.rfftfreq(nfft, dt)
@@ -78,22 +79,92 @@ def gcv_spline(x, /, t) -> GCVSpline:
     return GCVSpline(cutoff, lam, spline(tt), spline, freqs, gain, f_cont)
 
 
-def _gcv_lam(u, y, fitted) -> float:
+def _gcv_lam(bands: _SplineBands, y, fitted) -> float:
     """The lam that make_smoothing_spline(u, y, lam=None) chose by GCV, from its fitted values.
 
     scipy does not return lam. The residual sum of squares grows monotonically with lam, so
     the lam reproducing the GCV fit's residual sum is found by root finding in log(lam), ``u``
-    in samples, between the lams of continuous-limit cut-offs 10 and 1e-3 / n cycles a sample.
+    (``bands.x``) in samples, between the lams of continuous-limit cut-offs 10 and 1e-3 / n
+    cycles a sample.
     """
     target = float(np.sum((y - fitted) ** 2))
 
     def excess(log_lam):
-        g = interpolate.make_smoothing_spline(u, y, lam=float(np.exp(log_lam)))(u)
+        g = bands.fit(y, float(np.exp(log_lam)))
         return float(np.sum((y - g) ** 2)) - target
 
-    lo, hi = (float(-4.0 * np.log(2 * np.pi * f)) for f in (10.0, 1e-3 / len(u)))
+    lo, hi = (float(-4.0 * np.log(2 * np.pi * f)) for f in (10.0, 1e-3 / len(bands.x)))
     if excess(lo) >= 0:
         return float(np.exp(lo))
     if excess(hi) <= 0:
         return float(np.exp(hi))
     return float(np.exp(optimize.brentq(excess, lo, hi, xtol=1e-9, rtol=1e-12)))
+
+
+class _SplineBands:
+    """The lam-free part of ``make_smoothing_spline(x, y, lam=lam)``, built once for many fits.
+
+    ``fit(y, lam)`` equals ``scipy.interpolate.make_smoothing_spline(x, y, lam=lam)(x)`` bit
+    for bit (``tests/smoothing/test_gcv.py`` checks it): the design and penalty bands of the
+    natural cubic spline basis (unit weights) are made by scipy's own steps (scipy 1.15-1.17,
+    ``scipy/interpolate/_bsplines.py``, BSD licence), which cost some 20 times more than the
+    banded solve of one fit. :func:`_gcv_lam`'s root finding fits one record some 15 times.
+
+    Parameters
+    ----------
+    x : ndarray, shape (n,)
+        Abscissas, strictly increasing, n >= 5.
+    """
+
+    def __init__(self, x: np.ndarray):
+        x = self.x = np.ascontiguousarray(x, dtype=float)
+        n = len(x)
+        t = self.t = np.r_[[x[0]] * 3, x, [x[-1]] * 3]
+        b = interpolate.BSpline.design_matrix(x, t, 3)
+        X = np.zeros((5, n))  # the design matrix in the basis of natural splines
+        for i in range(1, 4):
+            X[i, 2:-2] = b[i : i - 4, 3:-3][np.diag_indices(n - 4)]
+        X[1, 1] = b[0, 0]
+        X[2, :2] = ((x[2] + x[1] - 2 * x[0]) * b[0, 0], b[1, 1] + b[1, 2])
+        X[3, :2] = ((x[2] - x[0]) * b[1, 1], b[2, 2])
+        X[1, -2:] = (b[-3, -3], (x[-1] - x[-3]) * b[-2, -2])
+        X[2, -2:] = (b[-2, -3] + b[-2, -2], (2 * x[-1] - x[-2] - x[-3]) * b[-1, -1])
+        X[3, -2] = b[-1, -1]
+        w = np.ones(n)
+        wE = np.zeros((5, n))  # the penalty matrix divided by the weights
+        wE[2:, 0] = _divided_difference(x[:3]) / w[:3]
+        wE[1:, 1] = _divided_difference(x[:4]) / w[:4]
+        for j in range(2, n - 2):
+            wE[:, j] = (
+                (x[j + 2] - x[j - 2]) * _divided_difference(x[j - 2 : j + 3]) / w[j - 2 : j + 3]
+            )
+        wE[:-1, -2] = -_divided_difference(x[-4:]) / w[-4:]
+        wE[:-2, -1] = _divided_difference(x[-3:]) / w[-3:]
+        wE *= 6
+        self._X, self._wE = X, wE
+
+    def fit(self, y, lam: float) -> np.ndarray:
+        """The smoothing spline of ``y`` (n,) with parameter ``lam``, at ``x``, shape (n,)."""
+        y = np.ascontiguousarray(y, dtype=float)
+        c, t = linalg.solve_banded((2, 2), self._X + lam * self._wE, y), self.t
+        c0, c1, cm0, cm1 = c[0:1], c[1:2], c[-1:-2:-1], c[-2:-3:-1]  # as scipy keeps them
+        c_ = np.r_[
+            c0 * (t[5] + t[4] - 2 * t[3]) + c1,
+            c0 * (t[5] - t[3]) + c1,
+            c[1:-1],
+            cm0 * (t[-4] - t[-6]) + cm1,
+            cm0 * (2 * t[-4] - t[-5] - t[-6]) + cm1,
+        ]
+        return interpolate.BSpline.construct_fast(t, c_, 3)(self.x)
+
+
+def _divided_difference(x: np.ndarray) -> np.ndarray:
+    """The coefficients 1 / prod_(k != i) (x_i - x_k) of a divided difference (scipy's steps)."""
+    res = np.empty_like(x)
+    for i in range(len(x)):
+        pp = 1.0
+        for k in range(len(x)):
+            if k != i:
+                pp *= x[i] - x[k]
+        res[i] = 1.0 / pp
+    return res

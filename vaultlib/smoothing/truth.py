@@ -2,7 +2,8 @@
 
 :func:`error_against_truth` smooths a noisy signal with the dual-pass Butterworth filter of
 :mod:`vaultlib.smoothing` at each cut-off of a grid and measures the RMS error of the position,
-velocity or acceleration against the truth; :func:`oracle_cutoff` is the grid's best cut-off,
+velocity or acceleration against the truth (:func:`errors_against_truth`: several derivatives
+from one filtering per cut-off); :func:`oracle_cutoff` is the grid's best cut-off,
 the yardstick the cut-off selectors of :mod:`vaultlib.smoothing.cutoff` are judged by. The names are
 re-exported by :mod:`vaultlib.smoothing`. Time along axis 0; inputs are never modified.
 """
@@ -78,10 +79,44 @@ def error_against_truth(
     TruthError
         The RMS error for every cut-off and column, and the oracle cut-off (grid argmin).
     """
-    # imported here: vaultlib.smoothing re-exports this module's names
-
     if derivative not in (0, 1, 2):
         raise ValueError(f"derivative must be 0, 1 or 2, got {derivative}")
+    options = dict(trim=trim, order=order, correct=correct, padtype=padtype, padlen=padlen)
+    return errors_against_truth(raw, truth, fs, cutoffs, derivatives=(derivative,), **options)[0]
+
+
+def errors_against_truth(
+    raw,
+    truth,
+    /,
+    fs: float,
+    cutoffs,
+    *,
+    derivatives=(0, 1, 2),
+    trim: int = 0,
+    order: int = 2,
+    correct: bool = False,
+    padtype: str | None = "odd",
+    padlen: int | None = None,
+) -> tuple[TruthError, ...]:
+    """:func:`error_against_truth` for several derivatives, filtering once per cut-off.
+
+    Parameters
+    ----------
+    raw, truth, fs, cutoffs, trim, order, correct, padtype, padlen
+        As for :func:`error_against_truth`.
+    derivatives : sequence of {0, 1, 2}, keyword-only
+        The derivatives compared (0 position, 1 velocity, 2 acceleration).
+
+    Returns
+    -------
+    tuple of TruthError
+        One per derivative, in the given order, each equal to
+        ``error_against_truth(raw, truth, fs, cutoffs, derivative=d, ...)``.
+    """
+    derivatives = tuple(derivatives)
+    if not derivatives or any(d not in (0, 1, 2) for d in derivatives):
+        raise ValueError(f"derivatives must be a non-empty sequence of 0, 1, 2; got {derivatives}")
     r = _as_signal(raw, "raw", min_samples=4)
     tr = _as_signal(truth, "truth")
     if tr.shape != r.shape:
@@ -93,18 +128,22 @@ def error_against_truth(
         raise ValueError(f"trim must be an integer in [0, {(len(r) - 1) // 2}], got {trim}")
     dt = 1.0 / _positive(fs, "fs")
 
-    def diff(a):
+    def diff(a, derivative):
         return a if derivative == 0 else central_difference(a, dt, order=derivative)
 
     keep = slice(int(trim), len(r) - int(trim))
-    target = diff(tr)[keep]
-    rms = []
+    targets = [diff(tr, d)[keep] for d in derivatives]
+    rms = [[] for _ in derivatives]
     for f in fc:
         y = butterworth(r, fs, f, order=order, correct=correct, padtype=padtype, padlen=padlen)
-        rms.append(np.sqrt(np.mean((diff(y)[keep] - target) ** 2, axis=0)))
-    rms = np.array(rms)
-    best = fc[np.argmin(rms, axis=0)]
-    return TruthError(fc, rms, int(derivative), float(best) if np.ndim(best) == 0 else best)
+        for d, target, out in zip(derivatives, targets, rms, strict=True):
+            out.append(np.sqrt(np.mean((diff(y, d)[keep] - target) ** 2, axis=0)))
+    errors = []
+    for d, values in zip(derivatives, rms, strict=True):
+        values = np.array(values)
+        best = fc[np.argmin(values, axis=0)]
+        errors.append(TruthError(fc, values, int(d), float(best) if np.ndim(best) == 0 else best))
+    return tuple(errors)
 
 
 def oracle_cutoff(raw, truth, /, fs: float, cutoffs, **options) -> float | np.ndarray:
