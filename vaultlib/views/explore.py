@@ -45,6 +45,10 @@ __all__ = [
 DEFAULT_CUTOFFS = np.arange(2.0, 15.5, 0.5)  # Hz, the explorer's range (the thesis tried 4-9)
 SLIDER = (2.0, 15.0, 0.5)  # Hz: min, max, step of the live slider
 ID_PREFIX = "vaultbook-explorer-"  # every static explorer's root element id starts with this
+# zlib level of the static page's frames. Level 9 (what optimize=True gives) took 11 ms a
+# frame, two thirds of the page's time, for frames 1.8 % smaller than level 8's (4 ms);
+# the decoded pixels and palette are the same at every level.
+PNG_LEVEL = 8
 
 
 class _Plot:
@@ -107,7 +111,7 @@ class _Plot:
         out = io.BytesIO()
         if optimize:  # small frames for the static page: a 64-colour palette
             image = image.convert("RGB").quantize(64, method=Image.Quantize.FASTOCTREE)
-            image.save(out, "png", optimize=True)
+            image.save(out, "png", compress_level=PNG_LEVEL)
         else:
             image.save(out, "png", compress_level=1)
         return out.getvalue()
