@@ -60,7 +60,7 @@ def gcv_spline(x, /, t) -> GCVSpline:
     dt = float(np.mean(np.diff(tt)))
     u = (tt - tt[0]) / dt  # GCV in sample units: scipy searches lam in (0, n), not scale-free
     bands = _SplineBands(u)
-    lam_u = _gcv_lam(bands, a, interpolate.make_smoothing_spline(u, a, lam=None)(u))
+    lam_u = _gcv_lam(bands, a, bands.fit(a, bands.gcv(a)))  # make_smoothing_spline(u, a)(u)
     lam = lam_u * dt**3  # the same smoother with t in seconds
     spline = interpolate.make_smoothing_spline(tt, a, lam=lam)
     impulse = np.zeros(len(a))
@@ -104,11 +104,15 @@ def _gcv_lam(bands: _SplineBands, y, fitted) -> float:
 class _SplineBands:
     """The lam-free part of ``make_smoothing_spline(x, y, lam=lam)``, built once for many fits.
 
-    ``fit(y, lam)`` equals ``scipy.interpolate.make_smoothing_spline(x, y, lam=lam)(x)`` bit
-    for bit (``tests/smoothing/test_gcv.py`` checks it): the design and penalty bands of the
-    natural cubic spline basis (unit weights) are made by scipy's own steps (scipy 1.15-1.17,
-    ``scipy/interpolate/_bsplines.py``, BSD licence), which cost some 20 times more than the
-    banded solve of one fit. :func:`_gcv_lam`'s root finding fits one record some 15 times.
+    ``fit(y, lam)`` equals ``scipy.interpolate.make_smoothing_spline(x, y, lam=lam)(x)`` and
+    ``gcv(y)`` the lam that ``make_smoothing_spline(x, y)`` chooses, bit for bit
+    (``tests/smoothing/test_gcv.py`` checks both): the design and penalty bands of the natural
+    cubic spline basis (unit weights) and the GCV criterion are scipy's own steps, in the same
+    floating-point order (scipy 1.15-1.17, ``scipy/interpolate/_bsplines.py``, BSD licence),
+    with the bands and their products made once and scipy's loops over the samples done on
+    whole rows or on Python floats. scipy makes the bands again for every fit, about 20 times
+    the cost of the banded solve; :func:`_gcv_lam`'s root finding fits a record some 15 times
+    and the GCV search evaluates its criterion some 18 times.
 
     Parameters
     ----------
@@ -142,6 +146,7 @@ class _SplineBands:
         wE[:-2, -1] = _divided_difference(x[-3:]) / w[-3:]
         wE *= 6
         self._X, self._wE = X, wE
+        self._XtWX, self._XtE = _banded_xtwy(X, w, X), _banded_xtwy(X, w, wE)
 
     def fit(self, y, lam: float) -> np.ndarray:
         """The smoothing spline of ``y`` (n,) with parameter ``lam``, at ``x``, shape (n,)."""
@@ -156,6 +161,85 @@ class _SplineBands:
             cm0 * (2 * t[-4] - t[-5] - t[-6]) + cm1,
         ]
         return interpolate.BSpline.construct_fast(t, c_, 3)(self.x)
+
+    def gcv(self, y) -> float:
+        """The lam of least generalized cross-validation for ``y`` (n,), searched in (0, n)."""
+        y = np.ascontiguousarray(y, dtype=float)
+        n = len(self.x)
+        est = optimize.minimize_scalar(self._gcv, bounds=(0, n), method="Bounded", args=(y,))
+        if not est.success:
+            raise ValueError(f"Unable to find minimum of the GCV function: {est.message}")
+        return est.x
+
+    def _gcv(self, lam, y) -> float:
+        """The GCV criterion at ``lam``: mean squared residual / (1 - tr(A) / n)^2."""
+        X, wE, XtWX = self._X, self._wE, self._XtWX
+        n = X.shape[1]
+        c = linalg.solve_banded((2, 2), X + lam * wE, y)
+        res = np.zeros(n)
+        tmp = wE * c
+        for j in range(5):  # res[i] = sum over j of tmp[j, i + 2 - j], j rising
+            lo, hi = max(0, j - 2), min(n, n + j - 2)
+            res[lo:hi] += tmp[j, lo + 2 - j : hi + 2 - j]
+        numer = np.linalg.norm(lam * res) ** 2 / n
+        try:
+            tr = _banded_inverse(XtWX + lam * self._XtE) * XtWX
+        except linalg.LinAlgError:
+            raise ValueError("Seems like the problem is ill-posed") from None
+        tr[:-1] *= 2
+        return numer / (1 - sum(sum(tr)) / n) ** 2
+
+
+def _banded_xtwy(X: np.ndarray, w: np.ndarray, Y: np.ndarray) -> np.ndarray:
+    """The 4 unique bands (4, n) of the symmetric X^T W Y of two 5-banded (5, n) matrices."""
+    WY = np.copy(Y)
+    WY[2] *= w
+    for i in range(2):
+        WY[i, 2 - i :] *= w[: -2 + i]
+        WY[3 + i, : -1 - i] *= w[1 + i :]
+    n = X.shape[1]
+    res = np.zeros((4, n))
+    for j in range(4):  # scipy's sum(X[j:, i] * WY[:5 - j, i + j]), from 0, row by row
+        acc = np.zeros(n - j)
+        for r in range(5 - j):
+            acc = acc + X[j + r, : n - j] * WY[r, j:]
+        res[-j - 1, j:] = acc
+    return res
+
+
+def _banded_inverse(A: np.ndarray) -> np.ndarray:
+    """The 3 central bands of the inverse of the banded (4, n) A = U^T D^-1 U; row 0 zeros.
+
+    Hutchinson and de Hoog (1985), as scipy computes them, the recursion on Python floats.
+    """
+    U = linalg.cholesky_banded(A)
+    for i in range(2, 5):
+        U[-i, i - 1 :] /= U[-1, : -i + 1]
+    D = (1.0 / (U[-1]) ** 2).tolist()
+    U[-1] /= U[-1]
+    u = U.tolist()
+    n = U.shape[1]
+    b = [[0.0] * n for _ in range(4)]
+    # scipy's terms u[-k - 1][i + k] * b[-|k - j| - 1][i + min(k, j) + |k - j|], k = 1..reach
+    terms = {
+        (reach, j): [(u[-k - 1], k, b[-abs(k - j) - 1], max(k, j)) for k in range(1, reach + 1)]
+        for reach in range(4)
+        for j in range(reach + 1)
+    }
+    last = b[-1]
+    for i in range(n - 1, -1, -1):
+        reach = min(3, n - i - 1)
+        for j in range(reach, -1, -1):
+            total = 0.0
+            for uk, k, bk, m in terms[reach, j]:
+                total -= uk[i + k] * bk[i + m]
+            if j == 0:
+                last[i] = total + D[i]
+            else:
+                b[-j - 1][i + j] = total
+    out = np.array(b)
+    out[0] = 0.0
+    return out
 
 
 def _divided_difference(x: np.ndarray) -> np.ndarray:
