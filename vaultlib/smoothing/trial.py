@@ -99,8 +99,11 @@ def smooth_trial(
         fc = np.asarray(cutoff, dtype=float)
         if fc.shape != (q.shape[1],):
             raise ValueError(f"cutoff must be a float or of shape ({q.shape[1]},), got {fc.shape}")
-        q = np.column_stack([butterworth(q[:, k], trial.fps, f, **options)
-                             for k, f in enumerate(fc)])  # fmt: skip
+        out = np.empty_like(q)
+        for f in dict.fromkeys(fc.tolist()):  # the columns of one cut-off filtered together
+            cols = fc == f
+            out[:, cols] = butterworth(q[:, cols], trial.fps, f, **options)
+        q = out
     dt = 1.0 / trial.fps
     qdot = central_difference(q, dt)
     qddot = central_difference(q, dt, order=2)
