@@ -223,20 +223,27 @@ def _banded_inverse(A: np.ndarray) -> np.ndarray:
     # scipy's terms u[-k - 1][i + k] * b[-|k - j| - 1][i + min(k, j) + |k - j|], k = 1..reach
     terms = {
         (reach, j): [(u[-k - 1], k, b[-abs(k - j) - 1], max(k, j)) for k in range(1, reach + 1)]
-        for reach in range(4)
+        for reach in range(3)
         for j in range(reach + 1)
     }
-    last = b[-1]
-    for i in range(n - 1, -1, -1):
+    for i in range(n - 1, max(n - 4, -1), -1):  # the last rows: fewer than 3 terms
         reach = min(3, n - i - 1)
         for j in range(reach, -1, -1):
             total = 0.0
             for uk, k, bk, m in terms[reach, j]:
                 total -= uk[i + k] * bk[i + m]
             if j == 0:
-                last[i] = total + D[i]
+                b[-1][i] = total + D[i]
             else:
                 b[-j - 1][i + j] = total
+    u0, u1, u2 = u[0], u[1], u[2]
+    b0, b1, b2, b3 = b
+    for i in range(n - 4, -1, -1):  # terms[3, j] for j = 3, 2, 1, 0, written out
+        a1, a2, a3 = u2[i + 1], u1[i + 2], u0[i + 3]
+        b0[i + 3] = 0.0 - a1 * b1[i + 3] - a2 * b2[i + 3] - a3 * b3[i + 3]
+        b1[i + 2] = 0.0 - a1 * b2[i + 2] - a2 * b3[i + 2] - a3 * b2[i + 3]
+        b2[i + 1] = 0.0 - a1 * b3[i + 1] - a2 * b2[i + 2] - a3 * b1[i + 3]
+        b3[i] = 0.0 - a1 * b2[i + 1] - a2 * b1[i + 2] - a3 * b0[i + 3] + D[i]
     out = np.array(b)
     out[0] = 0.0
     return out
