@@ -13,7 +13,7 @@ from collections.abc import Iterable
 
 import numpy as np
 
-from vaultlib.smoothing import cutoff as _cutoff
+import vaultlib.smoothing.cutoff as _cutoff
 from vaultlib.smoothing.filters import _as_signal
 from vaultlib.smoothing.gcv import gcv_spline
 
