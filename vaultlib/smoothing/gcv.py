@@ -57,9 +57,18 @@ def gcv_spline(x, /, t) -> GCVSpline:
     tt = np.asarray(t, dtype=float)
     if tt.shape != a.shape or not np.all(np.diff(tt) > 0):
         raise ValueError(f"t must be strictly increasing with shape ({len(a)},)")
+    return _gcv_spline(a, tt, _sample_bands(tt))
+
+
+def _sample_bands(t: np.ndarray) -> _SplineBands:
+    """The spline bands of :func:`gcv_spline` for sample times ``t`` (s): time in samples."""
+    return _SplineBands((t - t[0]) / float(np.mean(np.diff(t))))
+
+
+def _gcv_spline(a: np.ndarray, tt: np.ndarray, bands: _SplineBands) -> GCVSpline:
+    """:func:`gcv_spline` of a checked record ``a`` at times ``tt`` with ``_sample_bands(tt)``."""
     dt = float(np.mean(np.diff(tt)))
-    u = (tt - tt[0]) / dt  # GCV in sample units: scipy searches lam in (0, n), not scale-free
-    bands = _SplineBands(u)
+    # GCV with time in samples (bands.x = u): scipy searches lam in (0, n), not scale-free
     lam_u = _gcv_lam(bands, a, bands.fit(a, bands.gcv(a)))  # make_smoothing_spline(u, a)(u)
     lam = lam_u * dt**3  # the same smoother with t in seconds
     spline = interpolate.make_smoothing_spline(tt, a, lam=lam)
