@@ -45,10 +45,11 @@ __all__ = [
 DEFAULT_CUTOFFS = np.arange(2.0, 15.5, 0.5)  # Hz, the explorer's range (the thesis tried 4-9)
 SLIDER = (2.0, 15.0, 0.5)  # Hz: min, max, step of the live slider
 ID_PREFIX = "vaultbook-explorer-"  # every static explorer's root element id starts with this
-# zlib level of the static page's frames. Level 9 (what optimize=True gives) took 11 ms a
-# frame, two thirds of the page's time, for frames 1.8 % smaller than level 8's (4 ms);
-# the decoded pixels and palette are the same at every level.
-PNG_LEVEL = 8
+# zlib level of the static page's frames: the decoded pixels and palette are the same at every
+# level, only the deflate stream differs. On chapter 3's 351 frames, level 9 (what
+# optimize=True gives) took 11 ms a frame, two thirds of the page's time; level 8 4.3 ms for
+# a page 2.6 % larger, level 7 1.9 ms for 12.5 % larger (about 14.6 kB of HTML a frame).
+PNG_LEVEL = 7
 
 
 class _Plot:
@@ -246,7 +247,7 @@ def static_explorer(
         Makes the element ids: the root is ``"vaultbook-explorer-" + key``; use distinct keys
         for several explorers on one page. Letters, digits, ``-`` and ``_``.
     max_frames : int, keyword-only
-        Refuse more frames than this (views x cut-offs); a frame is about 10 kB of HTML.
+        Refuse more frames than this (views x cut-offs); a frame is 10-15 kB of HTML.
 
     Returns
     -------
