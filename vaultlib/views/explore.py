@@ -45,6 +45,11 @@ __all__ = [
 DEFAULT_CUTOFFS = np.arange(2.0, 15.5, 0.5)  # Hz, the explorer's range (the thesis tried 4-9)
 SLIDER = (2.0, 15.0, 0.5)  # Hz: min, max, step of the live slider
 ID_PREFIX = "vaultbook-explorer-"  # every static explorer's root element id starts with this
+# zlib level of the static page's frames: the decoded pixels and palette are the same at every
+# level, only the deflate stream differs. On chapter 3's 351 frames, level 9 (what
+# optimize=True gives) took 11 ms a frame, two thirds of the page's time; level 8 4.3 ms for
+# a page 2.6 % larger, level 7 1.9 ms for 12.5 % larger (about 14.6 kB of HTML a frame).
+PNG_LEVEL = 7
 
 
 class _Plot:
@@ -107,7 +112,7 @@ class _Plot:
         out = io.BytesIO()
         if optimize:  # small frames for the static page: a 64-colour palette
             image = image.convert("RGB").quantize(64, method=Image.Quantize.FASTOCTREE)
-            image.save(out, "png", optimize=True)
+            image.save(out, "png", compress_level=PNG_LEVEL)
         else:
             image.save(out, "png", compress_level=1)
         return out.getvalue()
@@ -242,7 +247,7 @@ def static_explorer(
         Makes the element ids: the root is ``"vaultbook-explorer-" + key``; use distinct keys
         for several explorers on one page. Letters, digits, ``-`` and ``_``.
     max_frames : int, keyword-only
-        Refuse more frames than this (views x cut-offs); a frame is about 10 kB of HTML.
+        Refuse more frames than this (views x cut-offs); a frame is 10-15 kB of HTML.
 
     Returns
     -------
