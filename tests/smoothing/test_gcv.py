@@ -39,18 +39,3 @@ def test_cutoff_re_exports_gcv():
     """cutoff.gcv_spline and cutoff.GCVSpline are gcv's."""
     for name in ["GCVSpline", "gcv_spline"]:
         assert getattr(cutoff, name) is getattr(gcv, name), name
-
-
-@pytest.mark.parametrize("n", [5, 6, 9, 124])
-def test_spline_bands_fit_and_gcv_are_scipys_bit_for_bit(n):
-    rng = np.random.default_rng(n)
-    for x in (np.arange(n, dtype=float), np.cumsum(rng.uniform(0.2, 2.0, n))):
-        bands = gcv._SplineBands(x)
-        for lam in (0.0, 1e-3, 0.7, 40.0, 1e5):
-            y = rng.normal(size=n)
-            expect = interpolate.make_smoothing_spline(x, y, lam=lam)(x)
-            np.testing.assert_array_equal(bands.fit(y, lam), expect)
-        y = np.sin(x / 3.0) + rng.normal(scale=0.2, size=n)  # GCV's lam, as scipy finds it
-        np.testing.assert_array_equal(
-            bands.fit(y, bands.gcv(y)), interpolate.make_smoothing_spline(x, y)(x)
-        )

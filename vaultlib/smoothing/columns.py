@@ -15,7 +15,7 @@ import numpy as np
 
 import vaultlib.smoothing.cutoff as _cutoff
 from vaultlib.smoothing.filters import _as_signal
-from vaultlib.smoothing.gcv import _gcv_spline, _sample_bands
+from vaultlib.smoothing.gcv import gcv_spline
 
 
 def select_cutoffs(
@@ -70,7 +70,6 @@ def select_cutoffs(
 
     fit = _cutoff._fit_grid(fs, None)
     time = np.arange(len(a)) / fs
-    bands = _sample_bands(time)  # the GCV spline's bands, the same for every column
     choose = {
         "sign_changes": lambda j: _cutoff._sign_change_selection(
             len(a), fc, residuals("grid", fc)[j]
@@ -79,7 +78,7 @@ def select_cutoffs(
             fc, residuals("grid", fc)[j], fit, residuals("fit", fit)[j]
         ),
         "spectrum": lambda j: _cutoff.power_spectrum_cutoff(a[:, j], fs),
-        "gcv": lambda j: _gcv_spline(np.ascontiguousarray(a[:, j]), time, bands),
+        "gcv": lambda j: gcv_spline(a[:, j], time),
         "whiteness": lambda j: _cutoff._whiteness_selection(
             fc, residuals("grid", fc)[j], rule="closest", max_lag=None, alpha=0.05
         ),
