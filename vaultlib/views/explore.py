@@ -49,7 +49,8 @@ ID_PREFIX = "vaultbook-explorer-"  # every static explorer's root element id sta
 # level, only the deflate stream differs. On chapter 3's 351 frames, level 9 (what
 # optimize=True gives) took 11 ms a frame, two thirds of the page's time; level 8 4.3 ms for
 # a page 2.6 % larger, level 7 1.9 ms for 12.5 % larger (about 14.6 kB of HTML a frame).
-PNG_LEVEL = 7
+# Level 8: a reader on a phone downloads the page, the build pays ~1 s more once.
+PNG_LEVEL = 8
 
 
 class _Plot:
