@@ -31,10 +31,15 @@ def as_2d(a, width: int, name: str) -> tuple[np.ndarray, bool]:
     return a, single
 
 
+def _angles(q: np.ndarray) -> np.ndarray:
+    """:func:`segment_angles` of a checked (n, 7) array (also maps rates to rates)."""
+    return q[:, 2:3] - np.concatenate([np.zeros((len(q), 1)), np.cumsum(q[:, 3:7], axis=1)], 1)
+
+
 def segment_angles(q) -> np.ndarray:
     """Absolute segment angles theta_i (rad, clockwise from -x), shape (n, 5)."""
     q, single = as_2d(q, 7, "q")
-    theta = q[:, 2:3] - np.concatenate([np.zeros((len(q), 1)), np.cumsum(q[:, 3:7], axis=1)], 1)
+    theta = _angles(q)
     return theta[0] if single else theta
 
 
@@ -71,21 +76,43 @@ def _directions(theta: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return np.stack([-c, s], axis=-1), np.stack([s, c], axis=-1)
 
 
+def _joints(q: np.ndarray, e: np.ndarray, body: BodyModel) -> np.ndarray:
+    """Joint positions (n, 6, 2) of a checked q (n, 7) whose unit vectors e are (n, 5, 2)."""
+    steps = body.length[None, :, None] * e
+    return q[:, None, :2] + np.concatenate([np.zeros((len(q), 1, 2)), np.cumsum(steps, 1)], 1)
+
+
+def _com(q: np.ndarray, e: np.ndarray, body: BodyModel) -> np.ndarray:
+    """Segment centres of mass (n, 5, 2) of a checked q (n, 7) with unit vectors e."""
+    return _joints(q, e, body)[:, :5] + body.com[None, :, None] * e
+
+
+def _com_velocity(qdot, de, thetadot, body: BodyModel) -> np.ndarray:
+    """Segment CM velocities (n, 5, 2) from checked qdot, de_i/dtheta_i and the angle rates."""
+    rate = de * thetadot[..., None]  # d e_i / dt
+    joint_vel = np.cumsum(body.length[None, :, None] * rate, axis=1)
+    joint_vel = np.concatenate([np.zeros((len(de), 1, 2)), joint_vel[:, :-1]], axis=1)
+    return qdot[:, None, :2] + joint_vel + body.com[None, :, None] * rate
+
+
+def _mass_average(x: np.ndarray, body: BodyModel) -> np.ndarray:
+    """Mass-weighted mean over the segment axis: (..., 5, 2) -> (..., 2)."""
+    return np.tensordot(x, body.mass, axes=([-2], [0])) / body.total_mass
+
+
 def q_to_joints(q, body: BodyModel) -> np.ndarray:
     """Joint positions (m) from generalized coordinates, shape (n, 6, 2)."""
     q, single = as_2d(q, 7, "q")
-    e, _ = _directions(segment_angles(q))
-    steps = body.length[None, :, None] * e
-    joints = q[:, None, :2] + np.concatenate([np.zeros((len(q), 1, 2)), np.cumsum(steps, 1)], 1)
+    e, _ = _directions(_angles(q))
+    joints = _joints(q, e, body)
     return joints[0] if single else joints
 
 
 def segment_com(q, body: BodyModel) -> np.ndarray:
     """Segment centre-of-mass positions (m), shape (n, 5, 2) (eq 9 corrected)."""
     q, single = as_2d(q, 7, "q")
-    e, _ = _directions(segment_angles(q))
-    joints = q_to_joints(q, body)
-    com = joints[:, :5] + body.com[None, :, None] * e
+    e, _ = _directions(_angles(q))
+    com = _com(q, e, body)
     return com[0] if single else com
 
 
@@ -93,26 +120,55 @@ def segment_com_velocity(q, qdot, body: BodyModel) -> np.ndarray:
     """Segment centre-of-mass velocities (m/s), shape (n, 5, 2)."""
     q, single = as_2d(q, 7, "q")
     qdot, _ = as_2d(qdot, 7, "qdot")
-    theta = segment_angles(q)
-    thetadot = segment_angles(qdot)  # the chain rule is linear: same map on rates
-    _, de = _directions(theta)
-    rate = de * thetadot[..., None]  # d e_i / dt
-    joint_vel = np.cumsum(body.length[None, :, None] * rate, axis=1)
-    joint_vel = np.concatenate([np.zeros((len(q), 1, 2)), joint_vel[:, :-1]], axis=1)
-    v = qdot[:, None, :2] + joint_vel + body.com[None, :, None] * rate
+    _, de = _directions(_angles(q))
+    v = _com_velocity(qdot, de, _angles(qdot), body)  # the chain rule is linear: same map
     return v[0] if single else v
 
 
 def center_of_mass(q, body: BodyModel) -> np.ndarray:
     """Whole-body centre of mass (m), shape (n, 2) (eqs 4-5 corrected)."""
-    com = segment_com(q, body)
-    return np.tensordot(com, body.mass, axes=([-2], [0])) / body.total_mass
+    return _mass_average(segment_com(q, body), body)
 
 
 def center_of_mass_velocity(q, qdot, body: BodyModel) -> np.ndarray:
     """Whole-body centre-of-mass velocity (m/s), shape (n, 2)."""
-    v = segment_com_velocity(q, qdot, body)
-    return np.tensordot(v, body.mass, axes=([-2], [0])) / body.total_mass
+    return _mass_average(segment_com_velocity(q, qdot, body), body)
+
+
+def center_of_mass_and_angular_momentum(q, qdot, body: BodyModel) -> tuple[np.ndarray, np.ndarray]:
+    """:func:`center_of_mass` and :func:`angular_momentum` about it, in one pass.
+
+    Parameters
+    ----------
+    q, qdot : array_like, shape (n, 7) or (7,)
+        Generalized coordinates and their rates.
+    body : BodyModel
+
+    Returns
+    -------
+    cm : ndarray, shape (n, 2) or (2,)
+        Whole-body centre of mass (m).
+    h : ndarray, shape (n,) or ()
+        Angular momentum about it (kg m^2/s, counter-clockwise positive).
+
+    Notes
+    -----
+    The two functions' own arithmetic, each intermediate computed once: the values are
+    bit-identical to ``center_of_mass(q, body)`` and ``angular_momentum(q, qdot, body)``, at
+    a fraction of their cost for a single configuration (an optimizer's inner loop).
+    """
+    q, single = as_2d(q, 7, "q")
+    qdot, _ = as_2d(qdot, 7, "qdot")
+    e, de = _directions(_angles(q))
+    thetadot = _angles(qdot)
+    r = _com(q, e, body)
+    v = _com_velocity(qdot, de, thetadot, body)
+    cm = _mass_average(r, body)
+    r = r - cm[:, None, :]
+    v = v - _mass_average(v, body)[:, None, :]
+    cross = r[..., 0] * v[..., 1] - r[..., 1] * v[..., 0]
+    h = cross @ body.mass - thetadot @ body.inertia
+    return (cm[0], h[0]) if single else (cm, h)
 
 
 def angular_momentum(q, qdot, body: BodyModel, *, about=None) -> np.ndarray:
@@ -134,17 +190,17 @@ def angular_momentum(q, qdot, body: BodyModel, *, about=None) -> np.ndarray:
 
     with v_P the velocity of the CM when P is the CM, and zero for a fixed point P.
     """
+    if about is None:
+        return center_of_mass_and_angular_momentum(q, qdot, body)[1]
     q, single = as_2d(q, 7, "q")
     qdot, _ = as_2d(qdot, 7, "qdot")
-    r = segment_com(q, body)
-    v = segment_com_velocity(q, qdot, body)
-    if about is None:
-        r = r - center_of_mass(q, body)[:, None, :]
-        v = v - center_of_mass_velocity(q, qdot, body)[:, None, :]
-    else:
-        r = r - np.broadcast_to(np.asarray(about, dtype=float), (len(q), 2))[:, None, :]
+    e, de = _directions(_angles(q))
+    thetadot = _angles(qdot)
+    r = _com(q, e, body)
+    v = _com_velocity(qdot, de, thetadot, body)
+    r = r - np.broadcast_to(np.asarray(about, dtype=float), (len(q), 2))[:, None, :]
     cross = r[..., 0] * v[..., 1] - r[..., 1] * v[..., 0]
-    h = cross @ body.mass - segment_angles(qdot) @ body.inertia
+    h = cross @ body.mass - thetadot @ body.inertia
     return h[0] if single else h
 
 

@@ -20,7 +20,12 @@ import numpy as np
 from vaultlib import thesis
 from vaultlib.complex import minimize_complex
 from vaultlib.constants import G
-from vaultlib.kinematics import angular_momentum, center_of_mass, center_of_mass_velocity
+from vaultlib.kinematics import (
+    angular_momentum,
+    center_of_mass,
+    center_of_mass_and_angular_momentum,
+    center_of_mass_velocity,
+)
 from vaultlib.postflight.somersault import forearm_turns, trunk_turns
 from vaultlib.segments import BodyModel, thesis_body
 
@@ -271,8 +276,9 @@ def sequential_postflight(
         return q
 
     def eq44(Q, qd, target):
-        d = np.abs(center_of_mass(Q, body) - target)
-        am = np.abs(angular_momentum(Q, qd, body) - h)
+        cm, am = center_of_mass_and_angular_momentum(Q, qd, body)
+        d = np.abs(cm - target)
+        am = np.abs(am - h)
         return w[0] * d[:, 0] + w[1] * d[:, 1] + w[2] * am
 
     rng = seed if isinstance(seed, np.random.Generator) else np.random.default_rng(seed)
