@@ -33,7 +33,10 @@ def as_2d(a, width: int, name: str) -> tuple[np.ndarray, bool]:
 
 def _angles(q: np.ndarray) -> np.ndarray:
     """:func:`segment_angles` of a checked (n, 7) array (also maps rates to rates)."""
-    return q[:, 2:3] - np.concatenate([np.zeros((len(q), 1)), np.cumsum(q[:, 3:7], axis=1)], 1)
+    chain = np.empty((len(q), 5))
+    chain[:, 0] = 0.0
+    np.cumsum(q[:, 3:7], axis=1, out=chain[:, 1:])  # x4, x4 + x5, ...: the same running sums
+    return q[:, 2:3] - chain
 
 
 def segment_angles(q) -> np.ndarray:
@@ -73,7 +76,11 @@ def joints_to_q(joints, *, unwrap: bool = True) -> np.ndarray:
 def _directions(theta: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Unit vectors e_i (n, 5, 2) and their derivatives de_i/dtheta_i (n, 5, 2)."""
     c, s = np.cos(theta), np.sin(theta)
-    return np.stack([-c, s], axis=-1), np.stack([s, c], axis=-1)
+    e, de = np.empty(theta.shape + (2,)), np.empty(theta.shape + (2,))
+    np.negative(c, out=e[..., 0])
+    e[..., 1] = de[..., 0] = s
+    de[..., 1] = c
+    return e, de
 
 
 def _joints(q: np.ndarray, e: np.ndarray, body: BodyModel) -> np.ndarray:
@@ -96,8 +103,14 @@ def _com_velocity(qdot, de, thetadot, body: BodyModel) -> np.ndarray:
 
 
 def _mass_average(x: np.ndarray, body: BodyModel) -> np.ndarray:
-    """Mass-weighted mean over the segment axis: (..., 5, 2) -> (..., 2)."""
-    return np.tensordot(x, body.mass, axes=([-2], [0])) / body.total_mass
+    """Mass-weighted mean over the segment axis: (..., 5, 2) -> (..., 2).
+
+    ``np.tensordot(x, body.mass, axes=([-2], [0]))``, written out as tensordot computes it
+    (the same transpose, reshape and ``np.dot``) without its argument handling.
+    """
+    at = np.swapaxes(x, -1, -2).reshape(-1, x.shape[-2])
+    res = np.dot(at, body.mass.reshape(-1, 1)).reshape(x.shape[:-2] + x.shape[-1:])
+    return res / body.total_mass
 
 
 def q_to_joints(q, body: BodyModel) -> np.ndarray:
