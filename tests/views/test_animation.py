@@ -5,6 +5,7 @@ import re
 import matplotlib
 import numpy as np
 import pytest
+from matplotlib.backends.backend_agg import FigureCanvasAgg
 
 from vaultlib.kinematics import q_to_joints
 from vaultlib.postflight import simulation
@@ -115,3 +116,25 @@ def test_the_frame_image_says_what_it_shows_and_at_what_resolution(anim):
     html = animation.animation_html(anim, uid="alt", alt='two "vaults"')
     img = re.search(r'<img id="_anim_imgalt"[^>]*>', html).group(0)
     assert 'alt="two &quot;vaults&quot;"' in img and 'data-dpi="30"' in img
+
+
+def test_the_panels_keep_their_place_from_frame_to_frame():
+    # the layout is settled once (with the longest caption) and frozen: drawing any frame
+    # leaves every axes where the first frame had it, and the longest caption fits
+    captions = ["contact"] * (N - 1) + ["postflight, landing in sight"]
+    a = animation.vault_animation(
+        _frames(), _frames(dx=0.3), horse_end_x=2.0, dpi=30, captions=captions
+    )
+    fig = a._fig
+    canvas = FigureCanvasAgg(fig)  # the figure is closed: draw it on a canvas of its own
+    places = []
+    for k in range(N):
+        a._func(k)
+        canvas.draw()
+        places.append(np.array([ax.get_position().bounds for ax in fig.axes]))
+    for k, p in enumerate(places):
+        assert np.array_equal(p, places[0]), f"frame {k} moved the panels"
+    renderer = canvas.get_renderer()
+    title = fig._suptitle.get_window_extent(renderer)
+    top = max(ax.get_tightbbox(renderer).y1 for ax in fig.axes)
+    assert title.y0 >= top - 1 and title.y1 <= fig.bbox.y1 + 1, "the caption overlaps a panel"

@@ -73,6 +73,30 @@ def _panels(a, b, cms, labels, horse_end_x, horse_height, figsize, dpi):
     return fig, axes, artists
 
 
+LAYOUT_PASSES = 40  # at most this many constrained-layout passes before the layout is frozen
+
+
+def _freeze_layout(fig, axes, title, captions) -> None:
+    """Settle the constrained layout once, with the longest caption shown, then fix it.
+
+    The two equal-aspect panels make constrained layout move the axes a little at every draw
+    (it approaches its fixed point over some 25 passes), so a layout run for every frame made
+    the panels shift by a few pixels over the first frames, and cost a third of each frame's
+    time. The passes run without rendering until no axes moves by more than 1e-9 of the
+    figure; every frame is then drawn with the same positions.
+    """
+    title.set_text(max((str(c) for c in captions), key=len) if captions is not None else "")
+    before = None
+    for _ in range(LAYOUT_PASSES):
+        fig.draw_without_rendering()
+        now = np.array([ax.get_position().bounds for ax in axes])
+        if before is not None and np.max(np.abs(now - before)) <= 1e-9:
+            break
+        before = now
+    fig.set_layout_engine("none")
+    title.set_text("")
+
+
 def vault_animation(
     frames_a,
     frames_b,
@@ -143,6 +167,7 @@ def vault_animation(
 
     fig, axes, artists = _panels(a, b, cms, labels, horse_end_x, horse_height, figsize, dpi)
     title = fig.suptitle("", fontsize=SMALL_PT)
+    _freeze_layout(fig, axes, title, captions)
 
     def update(k):
         for frames, cm, body, head, dot, trace in artists:
