@@ -1,11 +1,14 @@
 """vaultlib.views.animation: frame count, offline and reproducible HTML, bad input."""
 
+import base64
+import io
 import re
 
 import matplotlib
 import numpy as np
 import pytest
 from matplotlib.backends.backend_agg import FigureCanvasAgg
+from PIL import Image
 
 from vaultlib.kinematics import q_to_joints
 from vaultlib.postflight import simulation
@@ -113,9 +116,17 @@ def test_resample_phases_keeps_each_phase_ends():
 
 
 def test_the_frame_image_says_what_it_shows_and_at_what_resolution(anim):
+    # data-dpi is the resolution the frames are rendered at (savefig.dpi, or the figure's)
     html = animation.animation_html(anim, uid="alt", alt='two "vaults"')
     img = re.search(r'<img id="_anim_imgalt"[^>]*>', html).group(0)
-    assert 'alt="two &quot;vaults&quot;"' in img and 'data-dpi="30"' in img
+    assert 'alt="two &quot;vaults&quot;"' in img
+    frame = re.search(r"data:image/png;base64,([A-Za-z0-9+/=]+)", html).group(1)
+    width = Image.open(io.BytesIO(base64.b64decode(frame))).size[0]
+    dpi = float(re.search(r'data-dpi="([0-9.]+)"', img).group(1))
+    assert width == pytest.approx(anim._fig.get_figwidth() * dpi, abs=1)
+    with matplotlib.rc_context({"savefig.dpi": "figure"}):
+        html = animation.animation_html(anim, uid="alt")
+    assert 'data-dpi="30"' in html
 
 
 def test_the_panels_keep_their_place_from_frame_to_frame():

@@ -24,7 +24,7 @@ from vaultlib.views.style import SMALL_PT
 
 __all__ = ["vault_animation", "animation_html"]
 
-MAX_FRAMES = 60  # default frame limit: at the default size and dpi the HTML stays below 3 MB
+MAX_FRAMES = 60  # default frame limit: at the default size and 144 dpi the HTML is about 3.5 MB
 _FA_LINK = re.compile(r"<link[^>]*font-awesome[^>]*>\s*", re.IGNORECASE)
 _URL = re.compile(r"https?://", re.IGNORECASE)
 _B64_BREAK = re.compile(r"(?<=[A-Za-z0-9+/=])\\\n(?=[A-Za-z0-9+/=\"])")
@@ -213,6 +213,9 @@ def animation_html(anim: FuncAnimation, *, uid: str = "vault", alt: str = "anima
     """
     if not isinstance(uid, str) or not _UID.fullmatch(uid):
         raise ValueError(f"uid: need a letter then letters, digits or '_', got {uid!r}")
+    # the resolution to_jshtml renders the frames at: savefig.dpi, as Animation.save reads it
+    dpi = plt.rcParams["savefig.dpi"]
+    dpi = anim._fig.dpi if dpi == "figure" else float(dpi)
     html = _FA_LINK.sub("", anim.to_jshtml())
     ids = set(re.findall(r"_anim_img([0-9a-f]{32})", html))
     for random_id in ids:
@@ -220,7 +223,7 @@ def animation_html(anim: FuncAnimation, *, uid: str = "vault", alt: str = "anima
     html = _B64_BREAK.sub("", html)
     html = html.replace(
         f'<img id="_anim_img{uid}"',
-        f'<img id="_anim_img{uid}" alt="{escape(alt, quote=True)}" data-dpi="{anim._fig.dpi:g}"',
+        f'<img id="_anim_img{uid}" alt="{escape(alt, quote=True)}" data-dpi="{dpi:g}"',
     )
     found = _URL.search(html)
     if found:
