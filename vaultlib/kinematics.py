@@ -138,9 +138,11 @@ def angular_momentum(q, qdot, body: BodyModel, *, about=None) -> np.ndarray:
     qdot, _ = as_2d(qdot, 7, "qdot")
     r = segment_com(q, body)
     v = segment_com_velocity(q, qdot, body)
-    if about is None:
-        r = r - center_of_mass(q, body)[:, None, :]
-        v = v - center_of_mass_velocity(q, qdot, body)[:, None, :]
+    if about is None:  # center_of_mass and center_of_mass_velocity, on the r and v above
+        cm = np.tensordot(r, body.mass, axes=([-2], [0])) / body.total_mass
+        v_cm = np.tensordot(v, body.mass, axes=([-2], [0])) / body.total_mass
+        r = r - cm[:, None, :]
+        v = v - v_cm[:, None, :]
     else:
         r = r - np.broadcast_to(np.asarray(about, dtype=float), (len(q), 2))[:, None, :]
     cross = r[..., 0] * v[..., 1] - r[..., 1] * v[..., 0]

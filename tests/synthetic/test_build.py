@@ -264,7 +264,7 @@ def test_bad_input_raises():
 
 # --- regeneration -----------------------------------------------------------------------------
 def test_regeneration_is_bit_identical(tmp_path):
-    """~40 s: one full contact solve (trial 1, the quickest) and both flights."""
+    """~10-20 s: one full contact solve (trial 1, the quickest) and both flights."""
     name = "trial1"  # the quickest contact solve
     write_trial(build_truth(name, BODY), tmp_path, BODY)
     for rel in (f"{name}.csv", f"{name}.json", f"truth/{name}.csv", f"truth/{name}.json",

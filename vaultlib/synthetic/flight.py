@@ -63,11 +63,21 @@ class JointPlan:
         x = self.x0[None] + f[:, None] * self.v0[None]
         xd = df[:, None] * self.v0[None]
         xdd = ddf[:, None] * self.v0[None]
-        for s0, s1, delta in self.steps:
-            g, dg, ddg = smoothstep(s, s0, s1)
-            x = x + g[:, None] * delta
-            xd = xd + dg[:, None] * delta
-            xdd = xdd + ddg[:, None] * delta
+        if self.steps:
+            # every step's quintic at once, (n, k): the same elementwise operations as
+            # smoothstep (its scalar widths computed as it does), one NumPy call per operation
+            # instead of one per step, as the integrator evaluates the plan at one s at a time
+            s0 = np.array([float(s0) for s0, _, _ in self.steps])
+            width = np.array([s1 - s0 for s0, s1, _ in self.steps], dtype=float)
+            width2 = np.array([(s1 - s0) ** 2 for s0, s1, _ in self.steps], dtype=float)
+            u = np.clip((s[:, None] - s0) / width, 0.0, 1.0)
+            g = u**3 * (10 - 15 * u + 6 * u**2)
+            dg = 30 * u**2 * (1 - u) ** 2 / width
+            ddg = 60 * u * (1 - u) * (1 - 2 * u) / width2
+            for k, (_, _, delta) in enumerate(self.steps):  # summed in the steps' order
+                x = x + g[:, k, None] * delta
+                xd = xd + dg[:, k, None] * delta
+                xdd = xdd + ddg[:, k, None] * delta
         return x, xd, xdd
 
 
