@@ -35,6 +35,32 @@ def built_book() -> Path:
     return HTML
 
 
+def pytest_configure(config):
+    """Under pytest-xdist, the tests of one page share a worker (``--dist loadgroup``).
+
+    test_book.py and test_readers.py take their measurements from one visit per page
+    (visit.py), kept per worker; the default ``load`` distribution would spread a page's tests
+    over both workers and load it twice.
+    """
+    if getattr(config.option, "numprocesses", None) and config.option.dist in ("no", "load"):
+        config.option.dist = "loadgroup"
+
+
+@pytest.fixture(scope="session")
+def page_visit(browser):
+    """``page_visit(path, doc)``: :func:`visit.visit`'s measurements, one visit per page."""
+    from browser.visit import visit
+
+    seen: dict = {}
+
+    def get(path: Path, doc: str) -> dict:
+        if doc not in seen:
+            seen[doc] = visit(browser, path, doc)
+        return seen[doc]
+
+    return get
+
+
 @pytest.fixture(scope="session")
 def browser(request):
     if not Path(CHROMIUM).exists():

@@ -7,6 +7,7 @@ its frame is an ``img`` whose ``src`` is swapped, and its slider an ``input[type
 """
 
 import pytest
+from playwright.sync_api import TimeoutError as PlaywrightTimeout
 
 PAGE = "notebooks/05_simulation.html"
 
@@ -35,7 +36,15 @@ def test_play_changes_the_frame(chapter, browser):
     play.scroll_into_view_if_needed()
     src0, value0 = img.get_attribute("src"), slider.input_value()
     play.click()
-    page.wait_for_timeout(1500)  # at 12 frames/s, well over ten frames
+    try:  # at 12 frames/s the next frame is due in ~0.1 s; 5 s is fifty frames
+        page.wait_for_function(
+            "([slider, src]) => document.querySelector('input.anim-slider').value !== slider"
+            " && document.querySelector(\"img[id^='_anim_img']\").getAttribute('src') !== src",
+            arg=[value0, src0],
+            timeout=5000,
+        )
+    except PlaywrightTimeout:
+        pass  # the assertions below say which of the two did not change
     assert slider.input_value() != value0, "the slider did not move after pressing play"
     assert img.get_attribute("src") != src0, "the displayed frame did not change"
     page.locator("button[title='Pause']").click()

@@ -12,6 +12,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from browser.visit import settle
 
 from vaultlib import film
 from vaultlib.kinematics import q_to_joints
@@ -121,7 +122,7 @@ def test_book_explorers_work_offline(built_book, browser):
         pytest.skip("no page of the built book holds a cut-off explorer (vaultbook-explorer-*)")
     for path, root in found:
         page, problems = open_page(browser, path)
-        page.wait_for_timeout(300)
+        settle(page)  # MathJax's typesetting and book/_css/vaultbook.js's layout
         exercise(page, root)
         page.close()
         assert not problems, f"{path.name} ({root}):\n" + "\n".join(problems)

@@ -12,59 +12,35 @@ Fails on what makes a page hard to read rather than broken (issue #14):
 * an output image without alt text, or a chapter figure without a numbered caption;
 * pandas truncation (``…`` in a table, ``rows ×``), dtype footers (``dtype:``) or dict reprs
   (``{'``) in outputs, and ``NBVAL`` in the rendered code.
+
+The page is loaded once for this file and test_book.py, at 1280 px then resized to 390 px
+(browser/visit.py, the ``page_visit`` fixture).
 """
 
 from __future__ import annotations
 
 import pytest
 from browser.pages import toc_pages
+from browser.visit import WIDTHS, group
 
 from vaultlib.views.style import DPI, MIN_TEXT_PX, SMALL_PT
-
-WIDTHS = (1280, 390)
-
-# Per image in the page's main content: natural and displayed width, its dpi, the min-width
-# book/_css/vaultbook.js gave it, alt text, and whether it is a cell output inside a <figure>
-# with a non-empty caption.
-IMAGES = """() => [...document.querySelectorAll('main img')].map(i => ({
-  src: (i.getAttribute('src') || '').slice(0, 80),
-  natural: i.naturalWidth,
-  shown: i.getBoundingClientRect().width,
-  dpi: Number(i.dataset.dpi || 0),
-  widened: i.style.minWidth,
-  alt: (i.getAttribute('alt') || '').trim(),
-  output: !!i.closest('div.cell_output, div.cell figure'),
-  interactive: !!i.closest('.vaultbook-explorer') || i.id.startsWith('_anim_img'),
-  caption: ((i.closest('figure') || {querySelector: () => null})
-            .querySelector('figcaption') || {innerText: ''}).innerText.trim(),
-}))"""
 
 
 def name_of(img: dict) -> str:
     return img["src"] if not img["src"].startswith("data:") else "an embedded image"
 
 
-def overflow(page) -> int:
-    return page.evaluate(
-        "document.documentElement.scrollWidth - document.documentElement.clientWidth"
-    )
-
-
-@pytest.mark.parametrize("doc", toc_pages())
-def test_page_is_readable_on_desktop_and_phone(built_book, browser, doc):
+@pytest.mark.parametrize("doc", group(toc_pages()))
+def test_page_is_readable_on_desktop_and_phone(built_book, page_visit, doc):
     path = built_book / f"{doc}.html"
     assert path.exists(), f"{doc} is in _toc.yml but {path} was not built"
+    seen = page_visit(path, doc)
     problems: list[str] = []
-    page = browser.new_page(viewport={"width": WIDTHS[0], "height": 900})
-    page.goto(path.as_uri(), wait_until="load")
-    page.wait_for_timeout(300)  # MathJax
     for width in WIDTHS:  # 390 last: the JS must relayout on resize, not only on load
-        page.set_viewport_size({"width": width, "height": 900})
-        page.wait_for_timeout(150)  # book/_css/vaultbook.js lays out on the next frame
-        extra = overflow(page)
+        extra = seen["overflow"][width]
         if extra > 1:
             problems.append(f"{width} px: the page scrolls sideways by {extra} px")
-        for img in page.evaluate(IMAGES):
+        for img in seen["images"][width]:
             if width == WIDTHS[0] and img["widened"]:  # the desktop page stays as it was
                 problems.append(f"{name_of(img)}: widened to {img['widened']} at {width} px")
             if img["natural"] > 0:
@@ -77,23 +53,21 @@ def test_page_is_readable_on_desktop_and_phone(built_book, browser, doc):
                         f"{dpi:g} dpi)"
                     )
 
-    for img in page.evaluate(IMAGES):
+    for img in seen["final_images"]:
         name = name_of(img)
         if img["output"] and not img["alt"]:
             problems.append(f"{name}: an output image without alt text")
         if img["output"] and not img["interactive"] and not img["caption"]:
             problems.append(f"{name}: a figure without a caption (mystnb: figure: caption)")
 
-    tables = " ".join(page.locator("div.cell_output table").all_inner_texts())
-    if "…" in tables:
+    if "…" in seen["tables"]:
         problems.append("a table is truncated (… in a table)")
-    outputs = " ".join(page.locator("div.cell_output").all_inner_texts())
+    outputs = seen["output_text"]
     for marker, what in (("rows ×", "a truncated DataFrame"), ("dtype:", "a Series footer"),
                          ("{'", "a dict repr")):  # fmt: skip
         if marker in outputs:
             at = outputs.index(marker)
             problems.append(f"{what} in an output: …{outputs[max(0, at - 60) : at + 40]}…")
-    if "NBVAL" in " ".join(page.locator("div.cell_input").all_inner_texts()):
+    if "NBVAL" in seen["inputs"]:
         problems.append("NBVAL in rendered code: use the nbval-ignore-output cell tag")
-    page.close()
     assert not problems, f"{doc}:\n" + "\n".join(problems)
