@@ -61,11 +61,16 @@ def test_lagrangian_coefficients_are_eq13_grouping_constants(which):
     c_grouped = _coefficients(grouped.subs(consts).subs(s.g, G), s)
     assert c_raw.keys() == c_grouped.keys()
     angles = rng.uniform(-np.pi, np.pi, (5, 7))
-    for key, expr in c_raw.items():
-        f = sp.lambdify(s.q, expr - c_grouped[key], modules="numpy")
-        scale = 1.0 + abs(float(sp.lambdify(s.q, expr)(*angles[0])))
-        for point in angles:
-            assert abs(f(*point)) < 1e-10 * scale, key
+    # every coefficient in one lambdify each (the same printed expression per entry, so the
+    # same values as one function per coefficient, for 2 compilations instead of 2 per key)
+    keys = list(c_raw)
+    diff = sp.lambdify(s.q, [c_raw[key] - c_grouped[key] for key in keys], modules="numpy")
+    scales = sp.lambdify(s.q, [c_raw[key] for key in keys])(*angles[0])
+    values = [diff(*point) for point in angles]
+    for i, key in enumerate(keys):
+        scale = 1.0 + abs(float(scales[i]))
+        for value in values:
+            assert abs(value[i]) < 1e-10 * scale, key
 
 
 @pytest.mark.parametrize("form", ["segment angles", "coordinates"])
