@@ -1,9 +1,20 @@
-"""Shared pytest configuration: the markers the tests use."""
+"""Shared pytest configuration: the markers the tests use, one BLAS thread per test process."""
+
+from threadpoolctl import threadpool_limits
+
+# Each pytest-xdist worker is one process per core already: OpenBLAS's own threads on top only
+# wait on each other over the small matrices of these tests (on two shared cores the synthetic
+# contact solve took 19 s of CPU with two BLAS threads, 1.7 s with one). Kept for the session
+# (tests/synthetic/test_build.py's regeneration sets its own count, that of data/trials).
+_BLAS = None
 
 
 def pytest_configure(config):
+    global _BLAS
     config.addinivalue_line(
         "markers",
         "slow: builds the whole book on a trial directory (minutes each); "
         "run them alone with `pytest -m slow tests/test_own_data.py`",
     )
+    if _BLAS is None:
+        _BLAS = threadpool_limits(limits=1, user_api="blas")

@@ -5,6 +5,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from threadpoolctl import threadpool_limits
 
 from vaultlib import film, thesis
 from vaultlib import kinematics as kin
@@ -27,6 +28,7 @@ from vaultlib.synthetic.noise import (
 DATA = Path(__file__).resolve().parents[2] / "data" / "trials"
 BODY = thesis_body()
 DT = 0.01
+BLAS_THREADS = 2  # OpenBLAS threads of the run that wrote data/trials (see the regeneration)
 
 
 @pytest.fixture(scope="module", params=TRIALS)
@@ -264,9 +266,15 @@ def test_bad_input_raises():
 
 # --- regeneration -----------------------------------------------------------------------------
 def test_regeneration_is_bit_identical(tmp_path):
-    """~10-20 s: one full contact solve (trial 1, the quickest) and both flights."""
+    """~10-20 s: one full contact solve (trial 1, the quickest) and both flights.
+
+    With the two OpenBLAS threads data/trials was written with (the default on two cores):
+    the contact solve's last digits depend on the number of threads (one thread, as
+    tests/conftest.py sets for the other tests, moves its coefficients by ~3e-7).
+    """
     name = "trial1"  # the quickest contact solve
-    write_trial(build_truth(name, BODY), tmp_path, BODY)
+    with threadpool_limits(limits=BLAS_THREADS, user_api="blas"):
+        write_trial(build_truth(name, BODY), tmp_path, BODY)
     for rel in (f"{name}.csv", f"{name}.json", f"truth/{name}.csv", f"truth/{name}.json",
                 f"truth/state/{name}.csv"):  # fmt: skip
         assert (tmp_path / rel).read_bytes() == (DATA / rel).read_bytes(), rel
