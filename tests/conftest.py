@@ -4,8 +4,8 @@ from threadpoolctl import threadpool_limits
 
 # Each pytest-xdist worker is one process per core already: OpenBLAS's own threads on top only
 # wait on each other over the small matrices of these tests (on two shared cores the synthetic
-# contact solve took 19 s of CPU with two BLAS threads, 1.7 s with one). Kept for the session
-# (tests/synthetic/test_build.py's regeneration sets its own count, that of data/trials).
+# contact solve took 19 s of CPU with two BLAS threads, 1.7 s with one; it now runs on one
+# itself, whatever its caller allows). Kept for the session.
 _BLAS = None
 
 

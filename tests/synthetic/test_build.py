@@ -28,7 +28,6 @@ from vaultlib.synthetic.noise import (
 DATA = Path(__file__).resolve().parents[2] / "data" / "trials"
 BODY = thesis_body()
 DT = 0.01
-BLAS_THREADS = 2  # OpenBLAS threads of the run that wrote data/trials (see the regeneration)
 
 
 @pytest.fixture(scope="module", params=TRIALS)
@@ -158,8 +157,9 @@ def test_events_are_continuous(truth):
 def test_joint_ranges_tables_iv4_and_iv8(truth):
     lower, upper = thesis.implicit_bounds()
     t = np.linspace(0, truth.contact.tc, 401)
+    tol = 1e-10 * (upper - lower)  # SLSQP meets its linear bounds to ~1e-11 of their range
     for k, values in enumerate(truth.contact.state(t)):
-        assert np.all(values >= lower[k] - 1e-9) and np.all(values <= upper[k] + 1e-9), k
+        assert np.all(values >= lower[k] - tol[k]) and np.all(values <= upper[k] + tol[k]), k
     # postflight joint angles x3..x7 inside Table IV.8 (the wrist x1, x2 and the rates are
     # compared in the book: IV.8 holds means of the trials' extremes, not hard limits)
     _, _, post = _phases(truth)
@@ -266,14 +266,14 @@ def test_bad_input_raises():
 
 # --- regeneration -----------------------------------------------------------------------------
 def test_regeneration_is_bit_identical(tmp_path):
-    """~10-20 s: one full contact solve (trial 1, the quickest) and both flights.
+    """~5 s: one full contact solve (trial 1, the quickest) and both flights.
 
-    With the two OpenBLAS threads data/trials was written with (the default on two cores):
-    the contact solve's last digits depend on the number of threads (one thread, as
-    tests/conftest.py sets for the other tests, moves its coefficients by ~3e-7).
+    Whatever the number of BLAS threads the caller allows (here 4, more than the two of
+    tests/conftest.py): solve_contact runs on one, so data/trials does not depend on the
+    machine's cores.
     """
     name = "trial1"  # the quickest contact solve
-    with threadpool_limits(limits=BLAS_THREADS, user_api="blas"):
+    with threadpool_limits(limits=4, user_api="blas"):
         write_trial(build_truth(name, BODY), tmp_path, BODY)
     for rel in (f"{name}.csv", f"{name}.json", f"truth/{name}.csv", f"truth/{name}.json",
                 f"truth/state/{name}.csv"):  # fmt: skip

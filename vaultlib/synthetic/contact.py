@@ -22,6 +22,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.interpolate import BSpline
 from scipy.optimize import minimize
+from threadpoolctl import threadpool_limits
 
 from vaultlib import thesis
 from vaultlib.constants import G
@@ -173,6 +174,10 @@ def _linear_bounds(knots, tc, postflight_lower, postflight_upper, mode: str, n_g
     return a / width[:, None], lo / width, hi / width
 
 
+# One BLAS thread: the solve's products are small (threads only wait on each other: 19 s of CPU
+# with two OpenBLAS threads on two cores, 1.7 s with one) and a threaded product rounds
+# differently, so data/trials would depend on the machine's number of cores.
+@threadpool_limits.wrap(limits=1, user_api="blas")
 def solve_contact(
     targets: dict,
     body: BodyModel,
