@@ -112,6 +112,20 @@ def test_the_kernels_share_a_fresh_folder_of_the_run(tmp_path, monkeypatch):
     assert SHARED_ENV not in __import__("os").environ  # restored after the run
 
 
+def test_the_kernels_use_one_blas_thread_whatever_the_caller_set(tmp_path, monkeypatch):
+    # the book's numbers must not depend on the machine's cores (vaultlib.bookbuild)
+    monkeypatch.setenv("OPENBLAS_NUM_THREADS", "4")
+    one = chapter(
+        tmp_path, "01_one", "import numpy\nfrom threadpoolctl import threadpool_info",
+        "print({i['user_api']: i['num_threads'] for i in threadpool_info()})",
+    )  # fmt: skip
+    out = tmp_path / "out"
+    ex.run([one], out=out, jobs=1)
+    nb = nbformat.read(out / "notebooks" / "01_one.ipynb", as_version=4)
+    assert nb.cells[-1].outputs[0]["text"].strip() == "{'blas': 1}"
+    assert __import__("os").environ["OPENBLAS_NUM_THREADS"] == "4"  # restored after the run
+
+
 def test_only_chapter_sources_are_accepted(tmp_path):
     (tmp_path / "00_x.ipynb").write_text("{}")
     with pytest.raises(FileNotFoundError, match="00_x.ipynb: not a chapter source"):

@@ -47,6 +47,7 @@ from pathlib import Path
 import nbformat
 import yaml
 
+from vaultlib.bookbuild import KERNEL_THREADS
 from vaultlib.optimize.shared import SHARED_ENV
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -162,15 +163,18 @@ def run(paths: list[Path], *, out: Path, jobs: int) -> dict[str, float]:
     times: dict[str, float] = {}
     start = time.perf_counter()
     print(f"executing {len(order)} chapter(s), {jobs} at a time", file=sys.stderr, flush=True)
-    before = os.environ.get(SHARED_ENV)
-    os.environ[SHARED_ENV] = str(out / "shared")  # inherited by every chapter's kernel
+    # inherited by every chapter's kernel: the run's shared folder, one BLAS thread
+    kernel_env = {SHARED_ENV: str(out / "shared"), **KERNEL_THREADS}
+    before = {name: os.environ.get(name) for name in kernel_env}
+    os.environ.update(kernel_env)
     try:
         _execute_all(order, out=out, jobs=jobs, settings=settings, cache=cache, times=times)
     finally:
-        if before is None:
-            del os.environ[SHARED_ENV]
-        else:
-            os.environ[SHARED_ENV] = before
+        for name, value in before.items():
+            if value is None:
+                del os.environ[name]
+            else:
+                os.environ[name] = value
     print(
         f"{len(paths)} chapter(s): {sum(times.values()):.1f} s of execution in "
         f"{time.perf_counter() - start:.1f} s",

@@ -37,6 +37,7 @@ import jupytext
 import nbformat
 from nbclient import NotebookClient
 
+from vaultlib.bookbuild import KERNEL_THREADS
 from vaultlib.optimize.shared import SHARED_ENV
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -179,6 +180,7 @@ def main(argv: list[str]) -> int:
     # folder that lives as long as the run; in order, chapter 5 reads chapter 4's
     with tempfile.TemporaryDirectory(prefix="vaultbook-shared-") as shared:
         os.environ[SHARED_ENV] = shared
+        os.environ.update(KERNEL_THREADS)  # as tools/execute_chapters.py: one BLAS thread
         for path in paths:
             seconds = refresh(path, fresh=fresh)
             total += seconds

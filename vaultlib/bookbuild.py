@@ -35,6 +35,11 @@ from vaultlib.optimize.shared import SHARED_ENV
 REPO = Path(__file__).resolve().parent.parent
 MARKER = ".vaultbook-book"  # written into OUT: a folder build_book may replace
 EXECUTED_VAR = "VAULTBOOK_EXECUTED"  # make's pre-executed chapters (book/_ext): never used here
+# The chapters' kernels use one BLAS thread: a threaded product rounds differently with the
+# number of threads (chapter 4's glued match of Table IV.7 moved by 2e-12 between one and two
+# OpenBLAS threads), so without this a book's numbers, and nbval against the stored outputs,
+# would depend on the machine's cores; the products are small, so more threads only wait.
+KERNEL_THREADS = {"OPENBLAS_NUM_THREADS": "1", "OMP_NUM_THREADS": "1", "MKL_NUM_THREADS": "1"}
 ANSI = re.compile(r"\x1b\[[0-9;]*m")
 WARNING = re.compile(
     r"^(?P<doc>\S+?\.(?:md|ipynb|rst))(?::(?P<line>\d+))?: (?:WARNING|ERROR|CRITICAL): "
@@ -258,7 +263,7 @@ def build_book(data, out=None, *, repo: Path = REPO, command=None, echo=None) ->
     echo = sys.stderr if echo is None else echo
     out.parent.mkdir(parents=True, exist_ok=True)
     stage = Path(tempfile.mkdtemp(prefix=f".{out.name}-building-", dir=out.parent))
-    env = {**os.environ, film.ENV_VAR: str(data)}
+    env = {**os.environ, **KERNEL_THREADS, film.ENV_VAR: str(data)}
     env.pop(EXECUTED_VAR, None)  # outputs executed earlier (on other data) must not be rendered
     env.pop("MPLBACKEND", None)  # a non-inline backend (Agg) in the kernels draws no figure
     env[SHARED_ENV] = str(stage / "shared")  # chapter 5 reads chapter 4's search, this build only

@@ -205,3 +205,14 @@ def test_implicit_jacobian_matches_finite_differences():
         # central differences of polynomials of degree <= 5: error from rounding only
         np.testing.assert_allclose(j, fd, rtol=1e-6, atol=1e-6 * np.abs(fd).max())
         np.testing.assert_array_equal(implicit.implicit_jacobian(x), j)
+
+
+def test_the_match_of_table_iv7_does_not_depend_on_blas_threads():
+    # it runs on one thread itself: the same digits on a machine of any number of cores
+    from threadpoolctl import threadpool_limits
+
+    from vaultlib.optimize.published import match_table_iv7
+
+    with threadpool_limits(limits=2, user_api="blas"):
+        two = match_table_iv7("physical").x
+    assert np.array_equal(two, match_table_iv7("physical").x)

@@ -12,6 +12,7 @@ from dataclasses import dataclass
 import numpy as np
 import pandas as pd
 from scipy.optimize import minimize
+from threadpoolctl import threadpool_limits
 
 from vaultlib import thesis
 from vaultlib.optimize import implicit
@@ -38,6 +39,9 @@ class MatchResult:
     message: str
 
 
+# One BLAS thread, as every search of vaultlib.optimize: the match's last digits moved by 2e-12
+# between one and two OpenBLAS threads (its products are small; more threads only wait).
+@threadpool_limits.wrap(limits=1, user_api="blas")
 def match_table_iv7(
     formulation: str = "physical",
     *,
