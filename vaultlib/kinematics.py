@@ -170,18 +170,25 @@ def center_of_mass_and_angular_momentum(q, qdot, body: BodyModel) -> tuple[np.nd
     bit-identical to ``center_of_mass(q, body)`` and ``angular_momentum(q, qdot, body)``, at
     a fraction of their cost for a single configuration (an optimizer's inner loop).
     """
+    single, r, v, thetadot = _segment_motion(q, qdot, body)
+    cm = _mass_average(r, body)
+    h = _spin(r - cm[:, None, :], v - _mass_average(v, body)[:, None, :], thetadot, body)
+    return (cm[0], h[0]) if single else (cm, h)
+
+
+def _segment_motion(q, qdot, body: BodyModel):
+    """(single, segment CMs (n, 5, 2), their velocities (n, 5, 2), angle rates (n, 5))."""
     q, single = as_2d(q, 7, "q")
     qdot, _ = as_2d(qdot, 7, "qdot")
     e, de = _directions(_angles(q))
     thetadot = _angles(qdot)
-    r = _com(q, e, body)
-    v = _com_velocity(qdot, de, thetadot, body)
-    cm = _mass_average(r, body)
-    r = r - cm[:, None, :]
-    v = v - _mass_average(v, body)[:, None, :]
+    return single, _com(q, e, body), _com_velocity(qdot, de, thetadot, body), thetadot
+
+
+def _spin(r, v, thetadot, body: BodyModel) -> np.ndarray:
+    """Angular momentum (n,) of segments at r (n, 5, 2) from a point, velocities v relative."""
     cross = r[..., 0] * v[..., 1] - r[..., 1] * v[..., 0]
-    h = cross @ body.mass - thetadot @ body.inertia
-    return (cm[0], h[0]) if single else (cm, h)
+    return cross @ body.mass - thetadot @ body.inertia
 
 
 def angular_momentum(q, qdot, body: BodyModel, *, about=None) -> np.ndarray:
@@ -205,15 +212,9 @@ def angular_momentum(q, qdot, body: BodyModel, *, about=None) -> np.ndarray:
     """
     if about is None:
         return center_of_mass_and_angular_momentum(q, qdot, body)[1]
-    q, single = as_2d(q, 7, "q")
-    qdot, _ = as_2d(qdot, 7, "qdot")
-    e, de = _directions(_angles(q))
-    thetadot = _angles(qdot)
-    r = _com(q, e, body)
-    v = _com_velocity(qdot, de, thetadot, body)
-    r = r - np.broadcast_to(np.asarray(about, dtype=float), (len(q), 2))[:, None, :]
-    cross = r[..., 0] * v[..., 1] - r[..., 1] * v[..., 0]
-    h = cross @ body.mass - thetadot @ body.inertia
+    single, r, v, thetadot = _segment_motion(q, qdot, body)
+    h = _spin(r - np.broadcast_to(np.asarray(about, dtype=float), (len(r), 2))[:, None, :], v,
+              thetadot, body)  # fmt: skip
     return h[0] if single else h
 
 
