@@ -68,9 +68,11 @@ lint: $(STAMP)
 	$(BIN)/ruff format --check .
 	$(BIN)/lint-imports --no-cache
 
+# (make test runs them niced: they wait for the cores the chapters, the book build and the
+# browser test need, which come one after the other and take longer)
 unit: $(STAMP)
-	$(BIN)/pytest -q -n $(JOBS) -m "not slow" tests --ignore=tests/browser
-	$(BIN)/pytest -q --doctest-modules vaultlib
+	$(UNIT_NICE) $(BIN)/pytest -q -n $(JOBS) -m "not slow" tests --ignore=tests/browser
+	$(UNIT_NICE) $(BIN)/pytest -q --doctest-modules vaultlib
 
 # The tests marked slow (tests/conftest.py): whole books built on other trial directories with
 # `vaultbook book`, minutes each; .ci/run runs them after make test.
@@ -107,9 +109,12 @@ chromium:
 
 # The checks, two at a time (make -j2): the chapters execute while lint and the unit tests run,
 # then nbval and the -W book build use that execution, and the browser test starts on the book
-# as soon as it is built (while the unit tests may still run).
+# as soon as it is built (while the unit tests may still run). The unit tests run niced
+# (nice -n 10): the chapters, the build and the browser test form the longer chain, so they get
+# the cores first and the unit tests fill the time in between.
 test: $(STAMP) chromium
-	$(MAKE) --no-print-directory -j2 --output-sync=line nbval lint unit browser-built
+	$(MAKE) --no-print-directory -j2 --output-sync=line nbval lint unit browser-built \
+		UNIT_NICE="nice -n 10"
 
 # The lowest versions pyproject.toml allows, in a venv of their own: the unit tests and
 # doctests (not the chapters' stored outputs or the book, which the lock pins). Two tests
