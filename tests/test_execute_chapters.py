@@ -175,3 +175,34 @@ def test_a_chapter_the_build_executed_itself_is_a_warning(tmp_path, monkeypatch,
     cache.add_nb_to_project(str(notebook))  # what myst-nb does before executing a chapter
     ext._check_nothing_reexecuted(None, None)
     assert f"{notebook}: executed again by the build" in caplog.text
+
+
+def test_a_kernel_that_dies_before_starting_is_started_again(tmp_path, monkeypatch, capsys):
+    # a port taken between the manager's choice and the kernel's bind kills the kernel before
+    # any cell runs: the chapter is executed in a new kernel, at most KERNEL_STARTS times
+    import jupyter_cache.executors.utils as utils
+
+    real, calls = utils.single_nb_execution, []
+
+    def flaky(nb, **kwargs):
+        calls.append(1)
+        if len(calls) < ex.KERNEL_STARTS:
+            raise RuntimeError(ex.KERNEL_START_FAILED)
+        return real(nb, **kwargs)
+
+    monkeypatch.setattr(utils, "single_nb_execution", flaky)
+    one = chapter(tmp_path, "01_one", "6 * 7")
+    text, _ = ex.execute_one(one, ex.execute_settings())
+    assert len(calls) == ex.KERNEL_STARTS
+    assert nbformat.reads(text, as_version=4).cells[-1].outputs[0]["data"]["text/plain"] == "42"
+    assert capsys.readouterr().err.count("its kernel did not start") == ex.KERNEL_STARTS - 1
+
+    def dead(nb, **kwargs):
+        calls.append(1)
+        raise RuntimeError(ex.KERNEL_START_FAILED)
+
+    calls.clear()
+    monkeypatch.setattr(utils, "single_nb_execution", dead)
+    with pytest.raises(RuntimeError, match=ex.KERNEL_START_FAILED):  # it gives up
+        ex.execute_one(one, ex.execute_settings())
+    assert len(calls) == ex.KERNEL_STARTS

@@ -57,6 +57,11 @@ DEFAULT_OUT = ROOT / "_build" / "executed"
 # Passed to every NotebookClient: the kernel manager provisions CurveZMQ keys for kernels whose
 # kernelspec declares support (ipykernel's does), so the kernel's transport is encrypted.
 KERNEL_CONFIG = {"KernelManager": {"transport_encryption": "auto"}}
+# A kernel binds the TCP ports its manager found free a moment before; another process (a
+# test's kernel, a Dask cluster) can take one in between ("Address already in use") and the
+# kernel dies before it replies. Nothing of the chapter has run then: it is started again.
+KERNEL_START_FAILED = "Kernel died before replying to kernel_info"
+KERNEL_STARTS = 3
 # chapter -> the chapters whose shared results it reads (started only after they finish)
 AFTER = {"05_simulation.md": ("04_optimization.md",)}
 
@@ -105,15 +110,23 @@ def execute_one(path: Path, settings: dict) -> tuple[str, float]:
     from jupyter_cache.executors.utils import single_nb_execution
     from traitlets.config import Config
 
-    nb = read_chapter(path)
-    result = single_nb_execution(
-        nb,
-        cwd=str(path.parent),
-        timeout=settings["timeout"],
-        allow_errors=settings["allow_errors"],
-        meta_override=True,
-        config=Config(KERNEL_CONFIG),
-    )
+    for attempt in range(1, KERNEL_STARTS + 1):
+        nb = read_chapter(path)
+        try:
+            result = single_nb_execution(
+                nb,
+                cwd=str(path.parent),
+                timeout=settings["timeout"],
+                allow_errors=settings["allow_errors"],
+                meta_override=True,
+                config=Config(KERNEL_CONFIG),
+            )
+            break
+        except RuntimeError as err:  # the kernel, not a cell: cells' errors are in result.err
+            if KERNEL_START_FAILED not in str(err) or attempt == KERNEL_STARTS:
+                raise
+            print(f"{_shown(path)}: its kernel did not start ({err}); starting another",
+                  file=sys.stderr, flush=True)  # fmt: skip
     if result.err is not None:
         raise ChapterError(f"{_shown(path)}: execution failed\n{result.exc_string}")
     # The live explorer's widget state (tens of kB per page): the book loads no widget manager
