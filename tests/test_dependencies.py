@@ -141,3 +141,15 @@ def test_every_dependency_has_an_upper_bound():
 def test_playwright_is_pinned_exactly():
     (req,) = [r for r in declared(extras=True) if r.name == "playwright"]
     assert [s.operator for s in req.specifier] == ["=="]
+
+
+def test_threadpoolctl_controls_numpys_blas():
+    # vaultlib's one-thread limits (local searches, the Complex, the contact solve, the match of
+    # Table IV.7) are no-ops if threadpoolctl does not find NumPy's BLAS (3.4 misses NumPy 2's
+    # scipy-openblas): the numbers would then depend on the machine's cores
+    import numpy  # noqa: F401
+    from threadpoolctl import threadpool_info, threadpool_limits
+
+    assert any(i["user_api"] == "blas" for i in threadpool_info()), threadpool_info()
+    with threadpool_limits(limits=1, user_api="blas"):
+        assert all(i["num_threads"] == 1 for i in threadpool_info() if i["user_api"] == "blas")
