@@ -15,7 +15,6 @@ from vaultlib.optimize.local import solve_local
 from vaultlib.optimize.multistart import multistart
 from vaultlib.optimize.problem import fd_gradient
 from vaultlib.optimize.starts import Scaling, StartPoint, feasible_start, project, spread_starts
-from vaultlib.optimize.thesis_run import _point_path
 
 BOUNDS = ProblemBounds.thesis()
 
@@ -160,8 +159,8 @@ def test_one_point_takes_the_single_point_path():
     # single-point path (43,); larger batches go to the population path unchanged
     fun, _, sc = scaled_problem(BOUNDS, formulation="physical", objective="full")
     z = sc.to_z(spread_starts(3, seed=5))
-    routed = _point_path(fun)
-    one = routed(z[:1])
+    one = fun(z[:1])
     assert isinstance(one, np.ndarray) and one.shape == (1,) and one.dtype == float
     assert one[0] == fun(z[0])
-    np.testing.assert_array_equal(routed(z), fun(z))
+    x = sc.to_x(z)  # larger batches: the population path itself
+    np.testing.assert_array_equal(fun(z), ob.objective(x, formulation="physical", which="full"))

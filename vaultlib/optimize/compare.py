@@ -35,7 +35,6 @@ from vaultlib.optimize import implicit
 from vaultlib.optimize.multistart import MAXITER, MultistartResult, reach_tolerance, search_from
 from vaultlib.optimize.problem import make_result, scaled_problem
 from vaultlib.optimize.starts import Scaling, StartPoint, spread_complex
-from vaultlib.optimize.thesis_run import _point_path
 
 __all__ = ["SolverComparison", "compare_solvers"]
 
@@ -126,7 +125,7 @@ def _complex(fun, cons, z0, bounds, budget, seed):
     box = np.column_stack([np.zeros(n), np.ones(n)])
     with threadpool_limits(limits=1, user_api="blas"):
         res = minimize_complex(
-            _point_path(fun), box, g, seed=rng, initial=verts, vectorized=True, maxiter=budget,
+            fun, box, g, seed=rng, initial=verts, vectorized=True, maxiter=budget,
             callback=lambda *_: g.n >= budget,
         )  # fmt: skip
     status = "budget spent" if res.status == 4 else str(res.message)

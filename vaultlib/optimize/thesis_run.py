@@ -12,7 +12,6 @@ relative to each box).
 from __future__ import annotations
 
 import time
-from collections.abc import Callable
 
 import numpy as np
 from threadpoolctl import threadpool_limits
@@ -112,7 +111,7 @@ def _runs(fun, cons, sc, b, z, children, initial, beta, maxiter, progress):
             verts = sc.to_z(spread_complex(2 * ritz.N_VARS - 1, b, seed=rng))
             verts = np.vstack([z0, np.clip(verts, 0.0, 1.0)])
         res = minimize_complex(
-            _point_path(fun),
+            fun,
             box,
             cons,
             x0=z0,
@@ -129,27 +128,3 @@ def _runs(fun, cons, sc, b, z, children, initial, beta, maxiter, progress):
         if progress:
             print(f"run {i + 1}: J = {res.fun:.6g} after {res.nit} iterations ({res.message})")
     return results, nfev, z
-
-
-def _point_path(fun: Callable) -> Callable:
-    """A vectorized objective whose batches of one row go to its single-point path.
-
-    Parameters
-    ----------
-    fun : callable
-        Scaled objective of :func:`vaultlib.optimize.problem.scaled_problem`: z (43,) -> float,
-        z (m, 43) -> (m,).
-
-    Returns
-    -------
-    callable
-        z (m, 43) -> (m,): ``fun(z)``, except that a single row (the Complex evaluates one
-        point a step) is evaluated as ``fun(z[0])``, the plain-float path of
-        :func:`vaultlib.optimize.objective.evaluate` (~30 % less CPU per point than a
-        population of one), the same formulas in the same order.
-    """
-
-    def one_or_many(z: np.ndarray) -> np.ndarray:
-        return np.array([fun(z[0])]) if len(z) == 1 else fun(z)
-
-    return one_or_many
