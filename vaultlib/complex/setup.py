@@ -81,14 +81,7 @@ class _Problem:
     def feasible_one(self, x: np.ndarray) -> bool:
         """Whether one point x (n,) meets every implicit constraint: :meth:`feasible` of
         ``x[None, :]``, without its batch bookkeeping (the Complex checks one point a step)."""
-        if self.cons is None:
-            return True
-        if self.vectorized:
-            self.ncev += 1
-            g = np.asarray(self.cons(x[None, :].copy()), dtype=float)
-        else:
-            g = self.slack(x)
-        return bool((g >= 0.0).all())
+        return self.cons is None or bool((self.slack(x) >= 0.0).all())
 
 
 def _check_inputs(bounds, x0, k, alpha, beta, gamma, delta, maxiter):
