@@ -14,6 +14,8 @@ def load_script(relative: str):
     executor submits them to a process pool).
     """
     path = ROOT / relative
+    if str(path.parent) not in sys.path:  # its sibling modules (tools/other_arithmetic.py)
+        sys.path.insert(0, str(path.parent))
     spec = importlib.util.spec_from_file_location(path.stem, path)
     module = importlib.util.module_from_spec(spec)
     sys.modules[spec.name] = module

@@ -1,18 +1,23 @@
-"""nbval on notebooks executed elsewhere (tools/nbval_executed.py) keeps nbval's strictness.
+"""nbval with tools/nbval_executed.py keeps nbval's strictness, and compares numbers as shown.
 
 Small reference notebooks and "executed" twins are written by the test; nbval then runs in a
 subprocess with the plugin, as ``make nbval`` runs it, and each case must pass or fail as nbval
-itself would have on those outputs.
+itself would have on those outputs, except where numbers differ only in digits no reader sees
+(``tools/nbval_numbers.py``): those cells pass, and every other change of a number fails.
 """
 
 import os
+import re
 import subprocess
 import sys
 from pathlib import Path
 
 import nbformat
+import pandas as pd
 import pytest
 from nbformat.v4 import new_code_cell, new_notebook, new_output
+
+from vaultlib.views.report import TOLERANCES, table
 
 ROOT = Path(__file__).resolve().parents[1]
 SANITIZE = ROOT / "tests" / "nbval_sanitize.cfg"
@@ -34,6 +39,55 @@ def stream(text, name="stdout"):
     return new_output("stream", name=name, text=text)
 
 
+def glued(text, kind=None):
+    """A glued value's output (``views.report.glue``), with its tolerance kind if not exact."""
+    metadata = {"scrapbook": {"name": "x", "mime_prefix": "application/papermill.record/"}}
+    if kind is not None:
+        rtol, atol = TOLERANCES[kind] or (None, None)
+        metadata["vaultbook"] = {"kind": kind, "rtol": rtol, "atol": atol}
+    data = {"application/papermill.record/text/plain": text}
+    return new_output("display_data", data=data, metadata=metadata)
+
+
+def styled(values, *, decimals=3, counts=()):
+    """A ``views.report.table`` result: its id hashes the full-precision values."""
+    frame = pd.DataFrame(values, index=["a", "b"])
+    html = table(frame, decimals=decimals, counts=counts).to_html()
+    text = "<pandas.io.formats.style.Styler at 0x7f35661a6990>"
+    return new_output("execute_result", data={"text/html": html, "text/plain": text})
+
+
+def pairs(changes) -> tuple[list, list]:
+    """Reference and executed cells, one cell per (reference output, executed output)."""
+    cells = [(f"cell_{n}()", ref, new) for n, (ref, new) in enumerate(changes)]
+    return [(s, [r]) for s, r, _ in cells], [(s, [n]) for s, _, n in cells]
+
+
+# each cell's outputs differ only in digits no reader sees, or in counts: every cell passes
+TOLERATED = [
+    (glued("-0.2325283368798939"), glued("-0.2325283368798949")),  # 15th digit
+    (glued("1.2345678", "search"), glued("1.2345679", "search")),
+    (glued("10748", "count"), glued("10795", "count")),
+    (glued("1e-08", "zero"), glued("-3e-09", "zero")),
+    (styled({"x": [0.1234000, 2.0]}), styled({"x": [0.1234001, 2.0]})),  # other ids
+    (styled({"x": [0.1234999, 2.5]}), styled({"x": [0.1235001, 2.5]})),  # 0.123 vs 0.124
+    (
+        styled({"x": [0.5, 2.5], "n": [10748, 3]}, counts=["n"]),
+        styled({"x": [0.5, 2.5], "n": [10795, 3]}, counts=["n"]),
+    ),
+    (stream("J = 1.2345678901234\n"), stream("J = 1.2345678901235\n")),
+]
+# each cell's outputs differ in a number as shown, or in a word: every cell fails
+CHANGED = [
+    (glued("-0.2325283368798939"), glued("-0.2325383368798939")),  # 5th digit
+    (glued("1.2345678", "search"), glued("1.2345778", "search")),
+    (glued("1e-08", "zero"), glued("0.001", "zero")),
+    (styled({"x": [0.123, 2.5]}), styled({"x": [0.125, 2.5]})),
+    (styled({"x": [0.12, 2.5]}, decimals=2), styled({"x": [0.12, 2.5]}, decimals=3)),
+    (stream("J = 0.125 m\n"), stream("J = 0.125 s\n")),
+]
+
+
 REFERENCE = [
     ("x = 1.2345\nx", [result("1.2345")]),
     ("print('J =', 0.125)", [stream("J = 0.125\n")]),
@@ -41,9 +95,14 @@ REFERENCE = [
 ]
 
 
-def run_nbval(directory: Path, cases: dict[str, tuple[list, list | None]]) -> str:
-    """Write each case's reference and executed notebooks, run nbval, return its report."""
-    (directory / "nb").mkdir()
+def run_nbval(
+    directory: Path, cases: dict[str, tuple[list, list | None]], *, executed: bool = True
+) -> str:
+    """Write each case's reference and executed notebooks, run nbval, return its report.
+
+    With ``executed=False`` nbval executes the reference notebooks in a kernel of its own.
+    """
+    (directory / "nb").mkdir(parents=True)
     (directory / "ex" / "notebooks").mkdir(parents=True)
     for name, (reference, executed) in cases.items():
         nbformat.write(notebook(reference), directory / "nb" / f"{name}.ipynb")
@@ -51,8 +110,10 @@ def run_nbval(directory: Path, cases: dict[str, tuple[list, list | None]]) -> st
             nbformat.write(notebook(executed), directory / "ex" / "notebooks" / f"{name}.ipynb")
     (directory / "pytest.ini").write_text("[pytest]\n")  # none of the project's options
     env = dict(os.environ, PYTHONPATH=str(ROOT / "tools"))
-    args = ["-p", "nbval_executed", "--nbval-executed", "ex", "--nbval", "--nbval-current-env"]
+    args = ["-p", "nbval_executed", *(["--nbval-executed", "ex"] if executed else [])]
+    args += ["--nbval", "--nbval-current-env"]
     args += ["--nbval-sanitize-with", str(SANITIZE), "-p", "no:cacheprovider", "-rfEs", "nb"]
+    args += ["--rootdir", "."]  # not the common ancestor of the paths among the options
     run = subprocess.run(
         [sys.executable, "-m", "pytest", "-q", "-n", "0", *args],
         cwd=directory,
@@ -66,7 +127,7 @@ def run_nbval(directory: Path, cases: dict[str, tuple[list, list | None]]) -> st
 
 def _cases() -> dict[str, tuple[list, list | None]]:
     digit = list(REFERENCE)
-    digit[0] = ("x = 1.2345\nx", [result("1.2346")])
+    digit[0] = ("x = 1.2345\nx", [result("1.2355")])  # 1.2346, one unit, would pass
     warned = list(REFERENCE)
     warned[1] = ("print('J =', 0.125)", [stream("J = 0.125\n"), stream("careful\n", "stderr")])
     error = new_output("error", ename="ValueError", evalue="bad", traceback=["ValueError: bad"])
@@ -84,6 +145,8 @@ def _cases() -> dict[str, tuple[list, list | None]]:
         "other": (REFERENCE, [("x = 2\nx", [result("2")]), *REFERENCE[1:]]),
         "missing": (REFERENCE, None),
         "skip": (skip, skip),
+        "tolerated": pairs(TOLERATED),
+        "changed": pairs(CHANGED),
     }
 
 
@@ -94,7 +157,7 @@ def report(tmp_path_factory) -> str:
 
 
 def test_the_cases_end_as_nbval_would_end_them(report):
-    assert "3 failed, 10 passed, 1 skipped, 6 errors" in report, report
+    assert "9 failed, 18 passed, 1 skipped, 6 errors" in report, report
 
 
 def test_equal_and_sanitized_outputs_pass(report):
@@ -121,3 +184,37 @@ def test_a_notebook_executed_from_other_cells_or_not_at_all_is_an_error(report):
 def test_cells_nbval_skips_are_passed_over(report):
     # the skipped cell is never sent to the replayed kernel; the cell after it still matches
     assert "SKIPPED [1]" in report, report
+
+
+def test_numbers_that_differ_only_in_digits_no_reader_sees_pass(report):
+    assert all(ref != new for ref, new in TOLERATED)  # each case does differ
+    ref, new = (output.data["text/html"] for output in TOLERATED[4])
+    assert re.findall(r"T_t\w{10}", ref)[0] != re.findall(r"T_t\w{10}", new)[0]
+    assert re.sub(r"T_t\w{10}", "", ref) == re.sub(r"T_t\w{10}", "", new)
+    assert "nb/tolerated.ipynb" not in report.split("short test summary")[-1], report
+
+
+def test_a_number_changed_as_shown_or_a_changed_word_fails_with_its_reason(report):
+    for n in range(len(CHANGED)):
+        assert f"FAILED nb/changed.ipynb::Cell {n}" in report, report
+    assert "Compared number by number (tools/nbval_numbers.py):" in report
+    assert "-0.2325283368798939 vs -0.2325383368798939: differ by 1e-05 > 2.33e-10" in report
+    assert "1.2345678 vs 1.2345778: differ by 1e-05 > 1.23e-06 allowed" in report
+    assert "(glued value, kind 'zero': rtol 0, atol 1e-06)" in report
+    assert "0.123 vs 0.125: differ by 0.002 > 0.001, one unit of the last written" in report
+    assert "0.12 vs 0.120: written with other decimals" in report
+    assert "'stdout': the text differs: 'J = 0.125 m\\n' vs 'J = 0.125 s\\n'" in report
+
+
+def test_numbers_are_compared_the_same_way_when_nbval_executes_the_notebook(tmp_path):
+    cells = [
+        ("print(1 / 3)", [stream("0.3333333333333331\n")]),  # another machine's last digit
+        ("print(0.125)", [stream("0.127\n")]),
+    ]
+    for attempt in range(3):  # a new kernel can lose its ports to another process (xdist)
+        out = run_nbval(tmp_path / str(attempt), {"kernel": (cells, None)}, executed=False)
+        if "Kernel died before replying to kernel_info" not in out:
+            break
+    assert "1 failed, 1 passed" in out, out
+    assert "FAILED nb/kernel.ipynb::Cell 1" in out, out
+    assert "0.127 vs 0.125: differ by 0.002 > 0.001" in out, out

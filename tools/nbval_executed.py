@@ -1,17 +1,28 @@
-"""pytest plugin: nbval's checks on the chapters executed once for the whole ``make`` run.
+"""pytest plugin: nbval's checks on the chapters, with numbers compared at their precision.
 
-``make test`` executes every chapter once (``tools/execute_chapters.py``) and both the book
-build and nbval use that execution. With this plugin loaded and ``--nbval-executed DIR``,
-``pytest --nbval --nbval-current-env --nbval-sanitize-with tests/nbval_sanitize.cfg
-notebooks/`` runs nbval unchanged (the same collection, cell markers and tags, sanitizer,
-comparison of every output, failure reports), except where a cell's new outputs come from:
-instead of a kernel that nbval starts, a replay of the notebook ``DIR/notebooks/NN_name.ipynb``
-executed in this run sends nbval the kernel messages (streams, display data, results, errors,
-then idle) that produced its outputs. The executed notebook must hold exactly the reference's
-code cells, in order; otherwise the chapter fails with a message saying so.
+Two changes to nbval, everything else unchanged (the same collection, cell markers and tags,
+sanitizer, failure reports):
 
-Without ``--nbval-executed`` the plugin does nothing and nbval executes the notebooks itself.
-Load it with ``PYTHONPATH=tools pytest -p nbval_executed ...`` (the Makefile does).
+- **Numbers.** When nbval's exact comparison of a cell's outputs fails, ``nbval_numbers``
+  compares the same sanitized outputs number by number: glued values within their tolerance
+  kind (``views.report.TOLERANCES``), full-precision numbers within round-off, shown numbers to
+  one unit of their last written digit, counts not at all, every other character exactly
+  (the module states the rule). If it finds no difference the cell passes; otherwise nbval's
+  report gains its reasons. This holds with or without ``--nbval-executed``.
+- **Executed once.** ``make test`` executes every chapter once (``tools/execute_chapters.py``)
+  and both the book build and nbval use that execution. With ``--nbval-executed DIR``, a cell's
+  new outputs come not from a kernel that nbval starts but from a replay of the notebook
+  ``DIR/notebooks/NN_name.ipynb`` executed in this run, which sends nbval the kernel messages
+  (streams, display data, results, errors, then idle) that produced its outputs. The executed
+  notebook must hold exactly the reference's code cells, in order; otherwise the chapter fails
+  with a message saying so. Without the option nbval executes the notebooks itself.
+
+- **Other arithmetic.** The notebooks of ``other_arithmetic.PROCESSOR_DEPENDENT`` (chapters 4
+  and 5) record the fingerprint of the arithmetic they were executed on; where this process's
+  differs, each of their cells is checked to run without an error and to give outputs of the
+  same kinds, not their numbers or words, and the run ends with a line saying so.
+
+Load it with ``PYTHONPATH=tools pytest -p nbval_executed --nbval ...`` (the Makefile does).
 """
 
 from __future__ import annotations
@@ -22,8 +33,10 @@ from pathlib import Path
 from queue import Empty
 
 import nbformat
+import nbval_numbers
+import other_arithmetic
 import pytest
-from nbval.plugin import IPyNbFile
+from nbval.plugin import IPyNbCell, IPyNbFile
 
 
 def pytest_addoption(parser):
@@ -34,6 +47,82 @@ def pytest_addoption(parser):
         help="compare with the notebooks executed into DIR/notebooks (tools/execute_chapters.py) "
         "instead of executing them again",
     )
+
+
+def _kinds(outputs, skip) -> list:
+    """Each output's type and the mime types of its data (what nbval would compare)."""
+    return [
+        (o.get("output_type"), sorted(k for k in o.get("data", {}) if k not in skip))
+        for o in outputs
+    ]
+
+
+class NumericNbCell(IPyNbCell):
+    """nbval's cell, whose outputs failing the exact comparison get a number-by-number one."""
+
+    def compare_outputs(self, test, ref, skip_compare=None) -> bool:
+        if getattr(self.parent, "other_arithmetic", None):
+            # stored on other arithmetic (module docstring): the cell ran without an error
+            # (nbval checks that first) and gave outputs of the same kinds
+            skip = skip_compare or self.parent.skip_compare
+            if _kinds(test, skip) == _kinds(ref, skip):
+                return True
+            self.comparison_traceback = [
+                f"outputs of other kinds than the stored ones: {_kinds(test, skip)} != "
+                f"{_kinds(ref, skip)}"
+            ]
+            return False
+        if super().compare_outputs(test, ref, skip_compare):
+            return True
+        reasons = nbval_numbers.compare_outputs(
+            ref, test, skip=skip_compare or self.parent.skip_compare, sanitize=self.sanitize
+        )
+        if reasons is None:  # only digits that are not shown, within their tolerance
+            self.comparison_traceback = []
+            return True
+        cc = self.colors
+        self.comparison_traceback.append(
+            f"{cc.OKBLUE}Compared number by number (tools/nbval_numbers.py):{cc.FAIL}"
+        )
+        self.comparison_traceback.extend(f"  {line}" for line in reasons.splitlines())
+        self.comparison_traceback.append(cc.ENDC)
+        return False
+
+
+class NumericNbFile(IPyNbFile):
+    """nbval's notebook collector, whose cells are :class:`NumericNbCell`.
+
+    ``other_arithmetic`` is set (to the stored and the present fingerprints) when the stored
+    notebook is one of :data:`other_arithmetic.PROCESSOR_DEPENDENT` and was executed on other
+    arithmetic than this process's.
+    """
+
+    other_arithmetic: tuple[str, str] | None = None
+
+    def collect(self):
+        cells = list(super().collect())  # reads self.nb
+        stored = self.nb.metadata.get("vaultbook", {}).get("arithmetic")
+        if self.path.stem in other_arithmetic.PROCESSOR_DEPENDENT and stored:
+            here = other_arithmetic.fingerprint()
+            if stored != here:
+                self.other_arithmetic = (stored, here)
+                _OTHER[self.path.name] = self.other_arithmetic
+        for cell in cells:
+            yield NumericNbCell.from_parent(
+                self, name=cell.name, cell_num=cell.cell_num, cell=cell.cell, options=cell.options
+            )
+
+
+_OTHER: dict[str, tuple[str, str]] = {}  # notebooks stored on other arithmetic
+
+
+def pytest_terminal_summary(terminalreporter):
+    for name, (stored, here) in sorted(_OTHER.items()):
+        terminalreporter.write_line(
+            f"nbval: {name} was stored on other arithmetic (fingerprint {stored}, here {here}): "
+            "its cells were checked to run and to give outputs of the same kinds, not their "
+            "numbers or words (tools/other_arithmetic.py, PROCESSOR_DEPENDENT)"
+        )
 
 
 class ReplayKernel:
@@ -99,8 +188,8 @@ def _code_sources(nb) -> list[str]:
     return [cell.source for cell in nb.cells if cell.cell_type == "code"]
 
 
-class ExecutedNbFile(IPyNbFile):
-    """nbval's notebook collector, with the executed notebook in place of a kernel."""
+class ExecutedNbFile(NumericNbFile):
+    """The notebook collector, with the executed notebook in place of a kernel."""
 
     def setup(self):
         executed_dir = Path(self.config.getoption("nbval_executed"))
@@ -123,9 +212,8 @@ class ExecutedNbFile(IPyNbFile):
 @pytest.hookimpl(wrapper=True)
 def pytest_collect_file(file_path, parent):
     collected = yield
-    if not parent.config.getoption("nbval_executed"):
-        return collected
+    kind = ExecutedNbFile if parent.config.getoption("nbval_executed") else NumericNbFile
     return [
-        ExecutedNbFile.from_parent(parent, path=file_path) if type(node) is IPyNbFile else node
+        kind.from_parent(parent, path=file_path) if type(node) is IPyNbFile else node
         for node in collected
     ]

@@ -1,4 +1,4 @@
-"""vaultlib.views.report: cells flagged by several rules, each in its colour."""
+"""vaultlib.views.report: tables for readers, cells flagged by rules, glue and its tolerances."""
 
 import re
 
@@ -60,3 +60,76 @@ def test_table_prints_the_count_rows_of_a_transposed_table_as_integers():
     runs = pd.DataFrame({"J": [-2.35, 0.2], "evaluations": [20189.0, 14453.0]}, index=["a", "b"])
     html = report.table(runs.T, decimals=4).to_html()
     assert ">20189<" in html and ">-2.3500<" in html and "20189.0000" not in html
+
+
+@pytest.fixture
+def displayed(monkeypatch) -> list:
+    """What myst-nb's glue hands IPython's display: (data, metadata) of each glued output."""
+    import myst_nb.ext.glue
+
+    shown = []
+    monkeypatch.setattr(
+        myst_nb.ext.glue, "ipy_display", lambda data, raw, metadata: shown.append((data, metadata))
+    )
+    return shown
+
+
+def test_an_exact_glue_is_myst_nb_s_glue_of_the_plain_value(displayed):
+    from myst_nb import glue
+
+    report.glue("x", np.float64(-0.2325283368798939))
+    report.glue("n", 10748, kind="exact")
+    glue("x", -0.2325283368798939, display=False)
+    glue("n", 10748, display=False)
+    assert displayed[:2] == displayed[2:]
+    data, metadata = displayed[0]
+    assert data == {"application/papermill.record/text/plain": "-0.2325283368798939"}
+    assert list(metadata) == ["scrapbook"]
+
+
+def test_other_glue_kinds_carry_their_tolerance_and_the_same_text(displayed):
+    value = -0.2325283368798939
+    report.glue("plain", value)
+    report.glue("s", np.float64(value), kind="search")
+    report.glue("z", value, kind="zero", atol=0.01)
+    report.glue("c", value, kind="count")
+    report.glue("e", value, atol=1e-12)
+    texts = {data["application/papermill.record/text/plain"] for data, _ in displayed}
+    assert texts == {repr(value)}  # `{glue:text}` does literal_eval of it
+    tolerances = [metadata.get("vaultbook") for _, metadata in displayed]
+    assert tolerances == [
+        None,
+        {"kind": "search", "rtol": 1e-06, "atol": 0.0},
+        {"kind": "zero", "rtol": 0.0, "atol": 0.01},
+        {"kind": "count", "rtol": None, "atol": None},
+        {"kind": "exact", "rtol": 1e-09, "atol": 1e-12},
+    ]
+    names = [metadata["scrapbook"]["name"] for _, metadata in displayed]
+    assert names == ["plain", "s", "z", "c", "e"]
+
+
+def test_glue_refuses_unknown_kinds_and_bad_absolute_tolerances(displayed):
+    with pytest.raises(ValueError, match="'loose'"):
+        report.glue("x", 1.0, kind="loose")
+    for atol in (-1e-6, np.nan, np.inf):
+        with pytest.raises(ValueError, match="atol"):
+            report.glue("x", 1.0, kind="zero", atol=atol)
+    with pytest.raises(ValueError, match="count"):
+        report.glue("x", 3, kind="count", atol=1.0)
+    assert displayed == []
+
+
+def test_table_marks_the_cells_of_count_columns_for_nbval():
+    runs = pd.DataFrame({"J": [-2.35, 0.2], "nfev": [20189, 14453], "nit": [12.0, np.nan]})
+    html = report.table(runs, counts=["nfev", "nit"], units={"nit": "steps"}).to_html()
+    assert '<span class="vaultbook-count">20189</span>' in html
+    assert '<span class="vaultbook-count">12</span>' in html and ">–<" in html
+    assert ">-2.350<" in html and "vaultbook-count" not in report.table(runs).to_html()
+    # an all-float table's rows of whole numbers are integers; a count column's stay marked
+    floats = pd.DataFrame({"x": [20.0, 1.5], "n": [30.0, 40.0]}, index=["r1", "r2"])
+    html = report.table(floats, counts=["n"]).to_html()
+    assert ">20<" in html and '<span class="vaultbook-count">30</span>' in html
+    with pytest.raises(ValueError, match="'rounds'"):
+        report.table(runs, counts=["nfev", "rounds"])
+    with pytest.raises(ValueError, match="whole numbers"):
+        report.table(runs, counts=["J"])

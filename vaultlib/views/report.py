@@ -2,18 +2,35 @@
 
 :func:`table` is the one formatter of every reader-facing table: units in the column names,
 a fixed number of decimals, integers as integers, no ``-0.000``, no pandas truncation,
-dtype footers or dict reprs, and a fixed HTML id (the stored outputs are compared by nbval).
+dtype footers or dict reprs, and a fixed HTML id (the stored outputs are compared by nbval);
+its ``counts`` columns are marked so that nbval does not compare them. :func:`glue` glues a
+number for the prose with a tolerance kind of :data:`TOLERANCES`, which nbval
+(``tools/nbval_numbers.py``) applies when a new execution prints other last digits.
 """
 
 from __future__ import annotations
 
 import hashlib
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
+from types import MappingProxyType
 
 import numpy as np
 import pandas as pd
 
 from vaultlib.segments import SEGMENT_NAMES, BodyModel
+
+#: How far a glued number may move between two executions before nbval fails its cell: kind ->
+#: (rtol, atol), the values a and b agreeing when ``|a - b| <= atol + rtol * max(|a|, |b|)``.
+#: "exact": computed the same way every time, only round-off differs; "search": the result of
+#: an iterative search, which stops at its own tolerance; "zero": zero up to round-off, so an
+#: absolute tolerance; "count": None, never compared (the chapter asserts its range itself).
+TOLERANCES: Mapping[str, tuple[float, float] | None] = MappingProxyType(
+    {"exact": (1e-9, 0.0), "search": (1e-6, 0.0), "zero": (0.0, 1e-6), "count": None}
+)
+
+#: The HTML class of a table cell holding a count (:func:`table`'s ``counts``), which nbval does
+#: not compare.
+COUNT_CLASS = "vaultbook-count"
 
 
 def body_table(body: BodyModel) -> pd.DataFrame:
@@ -102,7 +119,28 @@ def _number(value, decimals: int, scale: float | None) -> str:
     return text[1:] if text.startswith("-") and float(text) == 0 else text
 
 
-def table(data, *, decimals: int | Mapping[str, int] = 3, units=None, uuid=None):
+def _counted(column: str, values: pd.Series):
+    """The formatter of a ``counts`` column: each whole number in a span nbval skips."""
+    numbers = pd.to_numeric(values, errors="coerce")
+    finite = numbers[np.isfinite(numbers)]
+    if values.dtype.kind not in "iuf" or (finite % 1 != 0).any():
+        raise ValueError(f"counts: column {column!r} holds values that are not whole numbers")
+
+    def fmt(v):
+        text = _number(v, 0, 1.0)
+        return f'<span class="{COUNT_CLASS}">{text}</span>' if text[-1].isdigit() else text
+
+    return fmt
+
+
+def table(
+    data,
+    *,
+    decimals: int | Mapping[str, int] = 3,
+    units=None,
+    uuid=None,
+    counts: Sequence[str] = (),
+):
     """A table for readers: a pandas Styler with every cell formatted once, the same way.
 
     Parameters
@@ -119,11 +157,20 @@ def table(data, *, decimals: int | Mapping[str, int] = 3, units=None, uuid=None)
     uuid : str, optional, keyword-only
         Id of the HTML table; by default one derived from the table's content, so the same
         table gives the same HTML on every run.
+    counts : sequence of str, keyword-only
+        Columns of counts that may differ from one execution to the next (e.g. a search's
+        function evaluations): their whole numbers are printed as integers inside
+        ``<span class="vaultbook-count">``, which nbval does not compare.
 
     Returns
     -------
     pandas.io.formats.style.Styler
         Renders every row and column (no ``…``), no dtype footer.
+
+    Raises
+    ------
+    ValueError
+        If a column of ``counts`` is not in the table or holds other than whole numbers.
 
     Examples
     --------
@@ -137,7 +184,11 @@ def table(data, *, decimals: int | Mapping[str, int] = 3, units=None, uuid=None)
         frame = pd.Series(dict(data), dtype=object).to_frame("value")
     else:
         frame = pd.DataFrame(data)
+    missing = [c for c in counts if c not in frame.columns]
+    if missing:
+        raise ValueError(f"counts names columns {missing} not in the table")
     if units:
+        counts = [f"{c} ({units[c]})" if c in units else c for c in counts]
         frame = frame.rename(columns={c: f"{c} ({u})" for c, u in units.items()})
         if isinstance(decimals, Mapping):
             decimals = {(f"{c} ({units[c]})" if c in units else c): d for c, d in decimals.items()}
@@ -155,7 +206,7 @@ def table(data, *, decimals: int | Mapping[str, int] = 3, units=None, uuid=None)
         def fmt(v, d=0 if whole else d, scale=scale):
             return _text(v) or _number(v, d, scale)
 
-        formats[column] = fmt
+        formats[column] = _counted(column, values) if column in counts else fmt
     if uuid is None:
         digest = hashlib.sha1(
             frame.to_json(orient="split", default_handler=str).encode(), usedforsecurity=False
@@ -171,23 +222,67 @@ def table(data, *, decimals: int | Mapping[str, int] = 3, units=None, uuid=None)
         for row, values in frame.iterrows():  # the count rows of a transposed table
             v = values.to_numpy(dtype=float)
             if np.isfinite(v).all() and (v % 1 == 0).all() and (np.abs(v[v != 0]) >= 10).all():
-                whole_row = ([row], slice(None))
+                columns = [c for c in frame.columns if c not in counts] if counts else slice(None)
+                whole_row = ([row], columns)
                 styler = styler.format(lambda x: _number(x, 0, 1.0), subset=whole_row)
     if frame.index.dtype.kind == "f":
         styler = styler.format_index(lambda v: _number(v, 3, 1.0))
     return styler
 
 
-def glue(name: str, value) -> None:
+class _Tolerant:
+    """A glued value with its tolerance: IPython shows it as the value's repr, with the
+    tolerance as the output's metadata (myst-nb's glue adds its own to it)."""
+
+    def __init__(self, value, tolerance: dict):
+        self.value = value
+        self.tolerance = tolerance
+
+    def _repr_mimebundle_(self, include=None, exclude=None):
+        return {"text/plain": repr(self.value)}, {"vaultbook": dict(self.tolerance)}
+
+
+def glue(name: str, value, *, kind: str = "exact", atol: float | None = None) -> None:
     """Glue a number for the prose (myst-nb), as a plain Python value, without displaying it.
 
-    NumPy scalars are converted first: their repr (``np.float64(...)``) cannot be formatted by
-    ``{glue:text}`` roles.
+    Parameters
+    ----------
+    name : str
+        The glue key the prose names (``{glue:text}`name:.3f` ``).
+    value : object
+        Stored as its repr. NumPy scalars are converted to Python scalars first: their repr
+        (``np.float64(...)``) cannot be formatted by ``{glue:text}`` roles.
+    kind : str, keyword-only
+        How far another execution may move the value before nbval fails the cell: a key of
+        :data:`TOLERANCES`. The default, "exact", leaves the output as myst-nb's glue makes it;
+        the other kinds add ``{"vaultbook": {"kind": ..., "rtol": ..., "atol": ...}}`` to the
+        output's metadata.
+    atol : float, optional, keyword-only
+        Absolute tolerance in the value's own unit, >= 0, in place of the kind's (meant for
+        "zero": a value that is zero up to the round-off of terms of that size).
+
+    Raises
+    ------
+    ValueError
+        If ``kind`` is not a key of :data:`TOLERANCES`, or ``atol`` is negative, not finite or
+        given for a "count" (which is never compared).
     """
     from myst_nb import glue as _glue
 
+    if kind not in TOLERANCES:
+        raise ValueError(f"kind must be one of {list(TOLERANCES)}, not {kind!r}")
+    if atol is not None:
+        if TOLERANCES[kind] is None:
+            raise ValueError(f"a {kind!r} is never compared: it takes no atol")
+        atol = float(atol)
+        if not (np.isfinite(atol) and atol >= 0):
+            raise ValueError(f"atol must be a finite number >= 0, not {atol!r}")
     if isinstance(value, np.generic):
         value = value.item()
+    if kind != "exact" or atol is not None:
+        rtol, kind_atol = TOLERANCES[kind] or (None, None)
+        tolerance = {"kind": kind, "rtol": rtol, "atol": kind_atol if atol is None else atol}
+        value = _Tolerant(value, tolerance)
     _glue(name, value, display=False)
 
 
