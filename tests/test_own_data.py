@@ -19,7 +19,9 @@ import matplotlib.image as mpimg
 import numpy as np
 import pandas as pd
 import pytest
+from matplotlib.testing.compare import compare_images
 from own_data_sets import write_other_gymnast
+from PIL import Image
 
 from vaultlib import assessment, cli, film
 
@@ -219,16 +221,58 @@ def run_tutorial(tmp_path, monkeypatch, capsys, *, build: bool) -> None:
         assert not missing, f"{command}: the page shows {missing}, the command printed\n{out}"
 
 
+SHOWN_EVENTS = ROOT / "book" / "figures" / "own-film-events.png"
+# Largest RMS difference (0-255 scale, over every pixel and channel: matplotlib's
+# compare_images) between the figure the page shows and the one `--plot` draws. Another CPU
+# or library build moves the last bits of the curves, and a few anti-aliased pixels by 1/255:
+# 5 pixels on a 700 x 500 figure, RMS 0.003. A real change is far above: one event one frame
+# later moves two lines and a label, RMS 10. tol=1 lies between: ~400 times the first, a tenth
+# of the second.
+FIGURE_TOL = 1.0
+
+
+def figure_difference(shown: Path, drawn: Path) -> dict | None:
+    """None if ``drawn`` is ``shown`` within FIGURE_TOL, else compare_images' report (``rms``,
+    ``diff``: an image of the difference written next to ``drawn``)."""
+    assert mpimg.imread(drawn).shape == mpimg.imread(shown).shape, f"{drawn}: another size"
+    return compare_images(str(shown), str(drawn), FIGURE_TOL, in_decorator=True)
+
+
 def test_the_tutorial_commands_print_what_the_page_shows(tmp_path, monkeypatch, capsys):
     run_tutorial(tmp_path, monkeypatch, capsys, build=False)
     assert film.load_trial(tmp_path / "mytrials" / "saut.json").meta["import"]["events"] == "given"
-    # the events plot the page shows is the one its --plot command draws, pixel for pixel
-    shown = ROOT / "book" / "figures" / "own-film-events.png"
-    drawn, page = mpimg.imread(tmp_path / "events.png"), mpimg.imread(shown)
-    assert drawn.shape == page.shape and np.array_equal(drawn, page), (
-        f"{shown} is not what `vaultbook import ... --plot events.png` draws now: copy "
-        f"{tmp_path / 'events.png'} over it"
+    # the events plot the page shows is the one its --plot command draws (within FIGURE_TOL)
+    drawn = tmp_path / "events.png"
+    difference = figure_difference(SHOWN_EVENTS, drawn)
+    assert difference is None, (
+        f"{SHOWN_EVENTS} is not what `vaultbook import ... --plot events.png` draws now (RMS "
+        f"{difference['rms']:.2f} > {FIGURE_TOL} of 255; the difference: {difference['diff']}): "
+        f"copy {drawn} over it"
     )
+
+
+def test_the_figure_comparison_passes_last_bits_and_fails_a_moved_event(tmp_path, monkeypatch):
+    """A handful of pixels 1/255 off passes; the tutorial's --plot command with the take-off one
+    frame later than the suggested one (two lines and a label moved) fails."""
+    with Image.open(SHOWN_EVENTS) as image:
+        pixels = np.array(image)
+    for k in range(5):  # as another machine drew it: 5 anti-aliased pixels one level off
+        x, y, c = 100 + 37 * k, 60 + 71 * k, k % 3
+        level = int(pixels[y, x, c])
+        pixels[y, x, c] = level + 1 if level < 255 else level - 1
+    Image.fromarray(pixels).save(tmp_path / "bits.png")
+    assert not np.array_equal(mpimg.imread(tmp_path / "bits.png"), mpimg.imread(SHOWN_EVENTS))
+    assert figure_difference(SHOWN_EVENTS, tmp_path / "bits.png") is None
+    shutil.copy(ROOT / "data" / "examples" / "saut.csv", tmp_path)
+    monkeypatch.chdir(tmp_path)
+    monkeypatch.setenv("MPLBACKEND", "Agg")
+    command, shown = next((c, out) for c, out in tutorial_commands() if "--plot" in c)
+    events = re.search(r"hand_contact=(\d+), takeoff=(\d+), landing=(\d+)", "\n".join(shown))
+    moved = f"{events[1]},{int(events[2]) + 1},{events[3]}"
+    args = shlex.split(command.replace("-o mytrials", "-o moved"))[1:]
+    assert cli.main([*args, "--events", moved]) == 0
+    difference = figure_difference(SHOWN_EVENTS, tmp_path / "events.png")
+    assert difference is not None and difference["rms"] > 5 * FIGURE_TOL, difference
 
 
 @pytest.mark.slow

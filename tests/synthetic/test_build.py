@@ -1,10 +1,15 @@
 """Tests for the synthetic reconstruction (vaultlib.synthetic*): physics on the committed truth,
-Table IV.1, the digitizing-error model, bad input, and bit-identical regeneration."""
+Table IV.1, the digitizing-error model, bad input, and regeneration (within the written decimals
+on any machine, bit for bit on the one that wrote data/trials)."""
 
+import inspect
+import json
+import os
 from pathlib import Path
 
 import numpy as np
 import pytest
+from numeric_files import csv_differences, json_differences
 from threadpoolctl import threadpool_limits
 
 from vaultlib import film, thesis
@@ -265,16 +270,87 @@ def test_bad_input_raises():
 
 
 # --- regeneration -----------------------------------------------------------------------------
-def test_regeneration_is_bit_identical(tmp_path):
-    """~5 s: one full contact solve (trial 1, the quickest) and both flights.
+REGENERATED = "trial1"  # the quickest contact solve
+# What the writers write: film.save_trial (both trial CSVs) "%d" frames and f"%.{decimals}f"
+# time and coordinates; build.write_trial's state file "%.17g"; the JSON, json.dumps (every
+# float in full, shortest round-trip) but horse.end_x_m, rounded to 6 decimals by build._meta.
+UNIT = 10.0 ** -inspect.signature(film.save_trial).parameters["decimals"].default
+RTOL = 1e-9  # closed-form arithmetic on the same numbers
+SEARCH = 1e-6  # the contact solve's result, of its scale (views.report.TOLERANCES["search"])
+_COEF = np.abs(load_truth(REGENERATED, DATA).contact.coef).max()
+_LAM = load_truth(REGENERATED, DATA).lam
+_SOLVED = {("horse", "end_x_m"): 1e-6, ("reconstruction", "tuck_depth"): SEARCH * _LAM,
+           ("reconstruction", "contact_coef"): SEARCH * _COEF}  # fmt: skip
+TOLERANCES = {
+    f"{REGENERATED}.csv": dict(atol=UNIT, rtol=RTOL, exact=("frame",)),
+    f"truth/{REGENERATED}.csv": dict(atol=UNIT, rtol=RTOL, exact=("frame",)),
+    f"truth/state/{REGENERATED}.csv": dict(atol=0.0, rtol=RTOL, column_rtol=SEARCH),
+    f"{REGENERATED}.json": dict(rtol=RTOL, atol=_SOLVED),
+    f"truth/{REGENERATED}.json": dict(rtol=RTOL, atol=_SOLVED),
+}
+REPORT = "reconstruction.contact_solver"  # the solver's report in the truth's JSON
+ZERO = 1e-10  # the residuals of the solve, zero by construction (report.TOLERANCES["zero"])
+BIT_IDENTICAL = "VAULTBOOK_BIT_IDENTICAL"
+
+
+@pytest.fixture(scope="module")
+def regenerated(tmp_path_factory):
+    """data/trials' trial 1 written again into a fresh directory (~5-15 s: one full contact
+    solve and both flights).
 
     Whatever the number of BLAS threads the caller allows (here 4, more than the two of
     tests/conftest.py): solve_contact runs on one, so data/trials does not depend on the
     machine's cores.
     """
-    name = "trial1"  # the quickest contact solve
+    out = tmp_path_factory.mktemp("regenerated")
     with threadpool_limits(limits=4, user_api="blas"):
-        write_trial(build_truth(name, BODY), tmp_path, BODY)
-    for rel in (f"{name}.csv", f"{name}.json", f"truth/{name}.csv", f"truth/{name}.json",
-                f"truth/state/{name}.csv"):  # fmt: skip
-        assert (tmp_path / rel).read_bytes() == (DATA / rel).read_bytes(), rel
+        write_trial(build_truth(REGENERATED, BODY), out, BODY)
+    return out
+
+
+def test_regeneration_matches_data_trials_within_the_written_decimals(regenerated):
+    """Every file of trial 1 regenerated equals data/trials' number by number, on any machine.
+
+    Tolerance of a number x of the committed file: one unit of the last decimal the writer
+    writes plus 1e-9 |x|. A value that sits within round-off of a rounding boundary of the
+    written decimals (another CPU, SIMD kernel or BLAS moves the last bits) moves its last
+    written digit by one; nothing else may move. Per file:
+
+    * trial1.csv, truth/trial1.csv (``film.save_trial``, ``%.6f``): 1e-6 m or s + 1e-9 |x|;
+      frame numbers (``%d``, never rounded) exactly;
+    * truth/state/trial1.csv (``%.17g``, the doubles themselves): the contact solve's result,
+      to 1e-6 of each column's largest magnitude (SLSQP's accuracy: positions agree to 1e-8 m,
+      accelerations of hundreds of rad/s^2 to 1e-4) plus 1e-9 |x|;
+    * trial1.json, truth/trial1.json (``json.dumps``: floats in full): 1e-9 |x|; the contact
+      coefficients and the tuck depth, results of the solve, to 1e-6 of their largest
+      magnitude; 1e-6 m for ``horse.end_x_m`` (rounded to 6 decimals); keys, strings,
+      booleans, null and list lengths equal;
+    * in every CSV the header, the number of rows and every cell that is not a number equal.
+    """
+    problems = []
+    for rel, tolerance in TOLERANCES.items():
+        compare = json_differences if rel.endswith(".json") else csv_differences
+        problems += compare(regenerated / rel, DATA / rel, name=rel, **tolerance)
+    # The solver's own report (iterations, messages, residuals of ~1e-13) is how this machine
+    # got there, not the result: its counts and messages differ with the arithmetic (on other
+    # SIMD kernels SLSQP's "cop" stage ends at its iteration limit, at the same solution).
+    # Only its residuals are checked, as zeros: every equality and inequality met to 1e-10.
+    problems = [p for p in problems if f"{REPORT}." not in p]
+    report = json.loads((regenerated / f"truth/{REGENERATED}.json").read_text())
+    report = report["reconstruction"]["contact_solver"]
+    assert report["max_equality_residual"] < ZERO, report
+    assert min(report["min_dynamics_margin"], report["min_bound_margin"]) > -ZERO, report
+    assert not problems, "regenerated (left) != data/trials (right):\n" + "\n".join(problems)
+
+
+@pytest.mark.skipif(
+    os.environ.get(BIT_IDENTICAL) != "1",
+    reason=f"bit-identical regeneration holds only on the machine that wrote data/trials (same "
+    f"CPU features, numpy SIMD kernels and BLAS, same package versions); {BIT_IDENTICAL}=1 "
+    "says this is that machine. Elsewhere the tolerance test above compares the numbers",
+)
+def test_regeneration_is_bit_identical(regenerated):
+    """On the machine that wrote data/trials, ``python -m vaultlib.synthetic`` rewrites it byte
+    for byte (``make data`` leaves ``git status`` clean)."""
+    for rel in TOLERANCES:
+        assert (regenerated / rel).read_bytes() == (DATA / rel).read_bytes(), rel

@@ -67,7 +67,15 @@ LANDING = np.array([-0.80, 2.20, 1.50, -1.30])  # at the end of TPSF (rad)
 TUCK_TIME = np.array([0.27, 0.34, 0.19, 0.24])  # s from take-off to the full tuck, per joint
 OPEN_TIME = np.array([0.15, 0.15, 0.15, 0.15])  # s of opening before the end of TPSF
 SOMERSAULTS = 1.5  # trunk rotation from take-off to landing (revolutions)
-SOLVER_OPTIONS = {"trial1": {}, "trial2": {"n_coef": 12}, "trial3": {}}  # solve_contact options
+# solve_contact's options. wrist_x places each vault along the film's x axis (m), which the
+# solve leaves free within Table IV.8's ranges: where the unconstrained solve had put it,
+# rounded to the millimetre, so that the solution is unique and does not depend on the
+# processor's last bits.
+SOLVER_OPTIONS = {
+    "trial1": {"wrist_x": 2.686},
+    "trial2": {"n_coef": 12, "wrist_x": 2.675},
+    "trial3": {"wrist_x": 2.743},
+}
 STATE_COLUMNS = tuple(f"x{i}{d}" for d in ("", "dot", "ddot") for i in range(1, 8))
 
 

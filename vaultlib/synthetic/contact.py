@@ -191,6 +191,7 @@ def solve_contact(
     n_grid: int = 61,
     maxiter: int = 400,
     stages: tuple | None = None,
+    wrist_x: float | None = None,
 ) -> ContactMotion:
     """Solve the contact phase for one trial's Table IV.1 values.
 
@@ -222,6 +223,13 @@ def solve_contact(
         only), "cop" (+ centre of pressure, F(tc) = 0), "hard" (+ friction). A stage's result
         is kept only if it violates the constraints no more than its start (SLSQP returns its
         last iterate, and "iteration limit" often still ends at a feasible point).
+    wrist_x : float, optional, keyword-only
+        The wrist's x (m) at hand contact. Little else fixes where the vault stands along the
+        film's x axis: the targets are velocities, heights and angles, the objective (the
+        squared accelerations) does not change when the whole motion moves sideways, and only
+        Table IV.8's position ranges bound that shift. Left free (None), the solver stops
+        anywhere in that interval, at a place the processor's last bits decide (1.6e-5 m
+        apart between two machines); given, the solution is unique.
 
     Returns
     -------
@@ -281,6 +289,8 @@ def solve_contact(
         return cache[key]
 
     guess = _GUESS_START[None] + np.linspace(0, 1, n_coef)[:, None] * (_GUESS_END - _GUESS_START)
+    if wrist_x is not None:  # the start already meets the placement
+        guess[:, 0] += float(wrist_x) - guess[0, 0]
     x = guess.ravel()
     scale = {"objective": 1.0 / max(float(x @ hess @ x), 1e3)}
 
@@ -293,6 +303,12 @@ def solve_contact(
         {"type": "ineq", "fun": lambda x: hi_lin - a_lin @ x, "jac": lambda x: -a_lin},
     ]
     eqc = {"type": "eq", "fun": lambda x: eq(x)[0], "jac": lambda x: eq(x)[1]}
+    at_contact = np.zeros(x.size)
+    at_contact[0] = 1.0  # (clamped knots)
+    placed = [] if wrist_x is None else [  # x1 at t = 0 is its first B-spline coefficient
+        {"type": "eq", "fun": lambda x: np.array([at_contact @ x - float(wrist_x)]),
+         "jac": lambda x: at_contact[None]}]  # fmt: skip
+    off = 0.0 if wrist_x is None else float(wrist_x)
     stages = list(STAGES if stages is None else stages)
     info = {}
 
@@ -307,13 +323,13 @@ def solve_contact(
 
     def violation(x):
         lin_margin = min((a_lin @ x - lo_lin).min(), (hi_lin - a_lin @ x).min())
-        return max(float(np.abs(eq(x)[0]).max()), -float(dyn(x, friction)[0].min()),
-                   -float(lin_margin))  # fmt: skip
+        return max(float(np.abs(eq(x)[0]).max()), abs(float(at_contact @ x - off)) * bool(placed),
+                   -float(dyn(x, friction)[0].min()), -float(lin_margin))  # fmt: skip
 
     for stage in stages:
         if stage not in STAGES:
             raise ValueError(f"stages must be taken from {STAGES}, got {stage!r}")
-        cons = [eqc, *lin] + ([dynamics[stage]] if stage in dynamics else [])
+        cons = [eqc, *placed, *lin] + ([dynamics[stage]] if stage in dynamics else [])
         res = minimize(objective, x, jac=True, method="SLSQP", constraints=cons,
                        options={"maxiter": maxiter, "ftol": 1e-12})  # fmt: skip
         better = violation(res.x) <= max(violation(x), 1e-8)
