@@ -25,7 +25,7 @@ UV_COMPILE = $(BIN)/uv pip compile --quiet --generate-hashes --python-version 3.
 	--custom-compile-command "make lock"
 
 .PHONY: book test lint unit execute nbval browser browser-built chromium clean data notebooks lock \
-	test-slow test-lowest check-install
+	test-slow test-lowest check-install test-arith
 
 # The environment, from the lock only: every package at its locked version, checked against its
 # hashes (uv, itself installed from the lock by pip, does the installing: about 5 s instead of
@@ -79,10 +79,27 @@ unit: $(STAMP)
 test-slow: $(STAMP)
 	$(BIN)/pytest -q -n $(JOBS) -m slow tests --ignore=tests/browser || test $$? = 5  # 5: none
 
-# strict nbval with the sanitizer, on the outputs of this run's single execution
+# nbval with the sanitizer, on the outputs of this run's single execution; numbers compared at
+# the tolerances of book/execution.md (tools/nbval_numbers.py), everything else exactly
+NBVAL = PYTHONPATH=tools $(BIN)/pytest -q -p nbval_executed --nbval --nbval-current-env \
+	--nbval-sanitize-with tests/nbval_sanitize.cfg
 nbval: execute
-	PYTHONPATH=tools $(BIN)/pytest -q -p nbval_executed --nbval-executed $(EXECUTED) \
-		--nbval --nbval-current-env --nbval-sanitize-with tests/nbval_sanitize.cfg notebooks/
+	$(NBVAL) --nbval-executed $(EXECUTED) notebooks/
+
+# Other arithmetic, as on a computer with another processor: NumPy's SIMD dispatch limited to
+# its baseline (tools/other_arithmetic.py checks that this really moves the last bits here, and
+# fails if it does not), then every chapter executed and compared with its stored outputs by
+# nbval at the same tolerances, and the unit tests. Chapters 4 and 5 are checked to run and to
+# give outputs of the same kinds only: their optimum is not yet determined to those tolerances
+# (tools/other_arithmetic.py, PROCESSOR_DEPENDENT).
+ARITH := _build/executed-arith
+test-arith: $(STAMP)
+	disabled="$$($(BIN)/python tools/other_arithmetic.py)" && \
+	export NPY_DISABLE_CPU_FEATURES="$$disabled" && \
+	echo "other arithmetic: NPY_DISABLE_CPU_FEATURES=\"$$disabled\"" && \
+	$(BIN)/python tools/execute_chapters.py --jobs $(JOBS) --out $(ARITH) && \
+	$(NBVAL) --nbval-executed $(ARITH) notebooks/ && \
+	$(BIN)/pytest -q -n $(JOBS) -m "not slow" tests --ignore=tests/browser
 
 # (built first when missing, here rather than by both pytest-xdist workers at once)
 BROWSER_TEST = $(BIN)/pytest -q -n $(JOBS) tests/browser

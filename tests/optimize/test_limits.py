@@ -73,9 +73,13 @@ def test_a_band_multiplier_is_twice_its_excess(search):
     row = active[active["constraint"] == "postflight distance above its penalty band"]
     if t.distance > 3.851 + 1e-3:
         assert len(row) == 1
-        # to the stationarity SLSQP stops at (a few 1e-4 relative, version-dependent)
-        np.testing.assert_allclose(row["multiplier"].iloc[0], 2 * (t.distance - 3.851),
-                                   rtol=5e-3)  # fmt: skip
+        # to the stationarity of the point SLSQP stops at: the multipliers solve the KKT
+        # equations in least squares, and their error is bounded by what is left of them (its
+        # residual: 0.004 here, 0.09 on other SIMD kernels, where the identity then holds to
+        # 0.007 instead of 0.0008); a point far from stationary would prove nothing
+        residual = active.attrs["kkt_residual"]
+        assert residual < 0.2, residual
+        assert abs(row["multiplier"].iloc[0] - 2 * (t.distance - 3.851)) <= residual
     else:
         assert row.empty or row["multiplier"].iloc[0] < 2e-3
 
