@@ -64,6 +64,7 @@ def fingerprint() -> str:
     """
     import numpy as np
     import scipy
+    import scipy.linalg  # noqa: F401  (loads SciPy's BLAS, so that both BLAS are always listed)
     from numpy._core import _multiarray_umath as umath
     from threadpoolctl import threadpool_info
 
