@@ -15,8 +15,10 @@ Files (public format "vaultbook-trial/1", written by :func:`vaultlib.film.save_t
 ``data/trials/trialN.{csv,json}`` (digitized), ``data/trials/truth/trialN.{csv,json}``
 (truth joints) and ``data/trials/truth/state/trialN.csv`` (the exact q, qdot, qddot).
 
-Run ``python -m vaultlib.synthetic [--out DIR]`` to regenerate every file bit for bit (about
-1-2 min per trial on a loaded 2-core machine, dominated by the contact solve).
+Run ``python -m vaultlib.synthetic [--out DIR]`` to regenerate every file (about 1-2 min per
+trial on a loaded 2-core machine, dominated by the contact solve): bit for bit on the machine
+that wrote them, to their written precision on another processor (the solve is unique: each
+trial's wrist x at hand contact is given, :data:`SOLVER_OPTIONS`).
 
 Choices the thesis leaves open (REPRODUCTION-NOTES §3, §7, §8)
 --------------------------------------------------------------
