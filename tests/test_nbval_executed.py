@@ -269,9 +269,11 @@ def test_the_fingerprint_names_the_arithmetic_not_what_was_imported():
     probe = "import sys; sys.path.insert(0, {!r}); {}import other_arithmetic as o; "
     probe += "print(o.fingerprint())"
 
+    base = {k: v for k, v in os.environ.items() if k != "NPY_DISABLE_CPU_FEATURES"}  # test-arith
+
     def fingerprint(pre="", **env):
         code = probe.format(tools, pre)
-        run = subprocess.run([sys.executable, "-c", code], env=dict(os.environ, **env),
+        run = subprocess.run([sys.executable, "-c", code], env=dict(base, **env),
                              capture_output=True, text=True, check=True)  # fmt: skip
         return run.stdout.strip()
 
