@@ -283,6 +283,6 @@ def test_the_fingerprint_names_the_arithmetic_not_what_was_imported():
     check = subprocess.run([sys.executable, str(ROOT / "tools" / "other_arithmetic.py")],
                            capture_output=True, text=True, check=False)  # fmt: skip
     if check.returncode != 0:
-        assert "does not change NumPy's results on this machine" in check.stderr
+        assert "no other arithmetic to test with" in check.stderr, check.stderr
         pytest.skip("no SIMD features to disable on this machine")
     assert fingerprint(NPY_DISABLE_CPU_FEATURES=check.stdout.strip()) != plain

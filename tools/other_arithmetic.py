@@ -88,7 +88,14 @@ def fingerprint() -> str:
 
 
 def main() -> int:
-    here, other = digest(None), digest(DISABLED)
+    here = digest(None)
+    try:
+        other = digest(DISABLED)
+    except subprocess.CalledProcessError as err:  # e.g. a NumPy that knows no such group
+        last = (err.stderr or "").strip().splitlines()[-1:] or ["(no message)"]
+        print(f"NumPy refuses NPY_DISABLE_CPU_FEATURES={DISABLED!r} ({last[0]}): no other "
+              "arithmetic to test with", file=sys.stderr)  # fmt: skip
+        return 1
     if here == other:
         print(f"NPY_DISABLE_CPU_FEATURES={DISABLED!r} does not change NumPy's results on this "
               "machine (none of those features to disable): no other arithmetic to test with",

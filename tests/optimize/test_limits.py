@@ -75,11 +75,11 @@ def test_a_band_multiplier_is_twice_its_excess(search):
         assert len(row) == 1
         # to the stationarity of the point SLSQP stops at: the multipliers solve the KKT
         # equations in least squares, and their error is bounded by what is left of them (its
-        # residual: 0.004 here, 0.09 on other SIMD kernels, where the identity then holds to
-        # 0.007 instead of 0.0008); a point far from stationary would prove nothing
-        residual = active.attrs["kkt_residual"]
-        assert residual < 0.2, residual
-        assert abs(row["multiplier"].iloc[0] - 2 * (t.distance - 3.851)) <= residual
+        # residual: 0.004 with the locked versions, where the identity holds to 0.0008; 0.09
+        # on other SIMD kernels, to 0.007), and by 2 % of the value where that residual is
+        # large (0.48 with scipy 1.15's SLSQP)
+        residual, twice = active.attrs["kkt_residual"], 2 * (t.distance - 3.851)
+        assert abs(row["multiplier"].iloc[0] - twice) <= min(residual, 0.02 * twice)
     else:
         assert row.empty or row["multiplier"].iloc[0] < 2e-3
 
