@@ -16,7 +16,6 @@ sanitizer, failure reports):
   (streams, display data, results, errors, then idle) that produced its outputs. The executed
   notebook must hold exactly the reference's code cells, in order; otherwise the chapter fails
   with a message saying so. Without the option nbval executes the notebooks itself.
-
 - **Other arithmetic.** The notebooks of ``other_arithmetic.PROCESSOR_DEPENDENT`` (chapters 4
   and 5) record the fingerprint of the arithmetic they were executed on; where this process's
   differs, each of their cells is checked to run without an error and to give outputs of the
@@ -47,6 +46,9 @@ def pytest_addoption(parser):
         help="compare with the notebooks executed into DIR/notebooks (tools/execute_chapters.py) "
         "instead of executing them again",
     )
+
+
+_OTHER: dict[str, tuple[str, str]] = {}  # notebooks stored on other arithmetic
 
 
 def _kinds(outputs, skip) -> list:
@@ -111,9 +113,6 @@ class NumericNbFile(IPyNbFile):
             yield NumericNbCell.from_parent(
                 self, name=cell.name, cell_num=cell.cell_num, cell=cell.cell, options=cell.options
             )
-
-
-_OTHER: dict[str, tuple[str, str]] = {}  # notebooks stored on other arithmetic
 
 
 def pytest_terminal_summary(terminalreporter):

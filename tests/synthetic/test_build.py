@@ -277,10 +277,12 @@ REGENERATED = "trial1"  # the quickest contact solve
 UNIT = 10.0 ** -inspect.signature(film.save_trial).parameters["decimals"].default
 RTOL = 1e-9  # closed-form arithmetic on the same numbers
 SEARCH = 1e-6  # the contact solve's result, of its scale (views.report.TOLERANCES["search"])
-_COEF = np.abs(load_truth(REGENERATED, DATA).contact.coef).max()
-_LAM = load_truth(REGENERATED, DATA).lam
-_SOLVED = {("horse", "end_x_m"): 1e-6, ("reconstruction", "tuck_depth"): SEARCH * _LAM,
-           ("reconstruction", "contact_coef"): SEARCH * _COEF}  # fmt: skip
+_TRUTH = load_truth(REGENERATED, DATA)
+_SOLVED = {
+    ("horse", "end_x_m"): 1e-6,
+    ("reconstruction", "tuck_depth"): SEARCH * _TRUTH.lam,
+    ("reconstruction", "contact_coef"): SEARCH * np.abs(_TRUTH.contact.coef).max(),
+}
 TOLERANCES = {
     f"{REGENERATED}.csv": dict(atol=UNIT, rtol=RTOL, exact=("frame",)),
     f"truth/{REGENERATED}.csv": dict(atol=UNIT, rtol=RTOL, exact=("frame",)),

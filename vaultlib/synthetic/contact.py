@@ -303,12 +303,16 @@ def solve_contact(
         {"type": "ineq", "fun": lambda x: hi_lin - a_lin @ x, "jac": lambda x: -a_lin},
     ]
     eqc = {"type": "eq", "fun": lambda x: eq(x)[0], "jac": lambda x: eq(x)[1]}
-    at_contact = np.zeros(x.size)
-    at_contact[0] = 1.0  # (clamped knots)
-    placed = [] if wrist_x is None else [  # x1 at t = 0 is its first B-spline coefficient
-        {"type": "eq", "fun": lambda x: np.array([at_contact @ x - float(wrist_x)]),
-         "jac": lambda x: at_contact[None]}]  # fmt: skip
-    off = 0.0 if wrist_x is None else float(wrist_x)
+
+    def misplaced(x):  # x1 at t = 0 is its first B-spline coefficient (clamped knots)
+        return 0.0 if wrist_x is None else float(x[0] - wrist_x)
+
+    first = np.eye(1, x.size)  # the placement's Jacobian
+    placed = (
+        []
+        if wrist_x is None
+        else [{"type": "eq", "fun": lambda x: np.array([misplaced(x)]), "jac": lambda x: first}]
+    )
     stages = list(STAGES if stages is None else stages)
     info = {}
 
@@ -323,7 +327,7 @@ def solve_contact(
 
     def violation(x):
         lin_margin = min((a_lin @ x - lo_lin).min(), (hi_lin - a_lin @ x).min())
-        return max(float(np.abs(eq(x)[0]).max()), abs(float(at_contact @ x - off)) * bool(placed),
+        return max(float(np.abs(eq(x)[0]).max()), abs(misplaced(x)),
                    -float(dyn(x, friction)[0].min()), -float(lin_margin))  # fmt: skip
 
     for stage in stages:
