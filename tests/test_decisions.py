@@ -26,6 +26,8 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 import pytest
+from nbval.plugin import get_sanitize_patterns
+from scripts import load_script
 
 ROOT = Path(__file__).resolve().parents[1]
 DEFAULT_DATA = ROOT / "data" / "trials"
@@ -34,14 +36,10 @@ PERTURBATION = 1e-9  # relative, on every measured coordinate
 GLUE = "application/papermill.record/text/plain"
 WHERE = {"data_source"}  # glued: the directory the trials were read from (here a copy)
 IGNORED = {"application/vnd.jupyter.widget-view+json"}  # widget model ids: random, as in nbval
-NUMBER = re.compile(r"(?<![\w.])[-+−]?\d+(?:\.\d+)?(?:[eE][-+]?\d+)?(?![\w])")
-VOLATILE = [  # as tests/nbval_sanitize.cfg: embedded images, ids and addresses
-    (re.compile(r"base64,[A-Za-z0-9+/=]{40,}"), "base64,<PNG>"),
-    (re.compile(r"[A-Za-z0-9+/=]{200,}"), "<BASE64>"),
-    (re.compile(r"T_t[0-9a-f]{10}"), "T_tID"),
-    (re.compile(r"0x[0-9a-fA-F]{6,16}"), "0xADDRESS"),
-    (re.compile(r"_anim_[0-9a-f]{32}"), "_anim_ID"),
-]
+SANITIZE = ROOT / "tests" / "nbval_sanitize.cfg"  # nbval's: images, table ids, addresses
+VOLATILE = [(re.compile(regex), replace)
+            for regex, replace in get_sanitize_patterns(SANITIZE.read_text())]  # fmt: skip
+numbers = load_script("tools/nbval_numbers.py")  # the numbers nbval compares
 
 
 def perturbed_copy(target: Path, *, seed: int = 0) -> Path:
@@ -61,10 +59,10 @@ def perturbed_copy(target: Path, *, seed: int = 0) -> Path:
 
 
 def words(text: str) -> str:
-    """An output's text with its volatile parts and every number masked."""
+    """An output's text, sanitized as nbval sanitizes it, with every number masked."""
     for pattern, replacement in VOLATILE:
         text = pattern.sub(replacement, text)
-    return NUMBER.sub("#", text)
+    return "#".join(numbers.tokenize(text)[0])
 
 
 def said(nb: dict) -> tuple[dict, list]:
