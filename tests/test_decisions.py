@@ -1,6 +1,6 @@
 """No sentence, table row or choice of a chapter flips on round-off.
 
-The chapters that read the trials directly (1-3 and the summary page) are executed on a copy of
+Every chapter that reads the trials (1 to 5 and the summary page) is executed on a copy of
 ``data/trials`` whose every measured coordinate is moved by 1e-9 of itself (a random sign per
 value, seeded): far more than the last-bit differences between two machines' arithmetic, far
 less than anything a reader sees. Their words must not change: every glued text, yes/no and
@@ -10,8 +10,9 @@ rows, columns and words). Each decision those words come from is taken through
 :mod:`vaultlib.views.decide` with a margin of 1e-6 (relative): a decision closer than that
 stops the chapter instead of printing a word that round-off chose.
 
-Chapters 4 and 5 are not in it: their optimum is not yet determined to 1e-9 (issue 23's open
-part: flat directions of eq 34 and the local searches' paths).
+Chapters 4 and 5 show the stored point of the flat optimal set of eq 34
+(:mod:`vaultlib.optimize.stored`), the same on every machine; what their pages call this
+build's own (glued with the kind "path", and the cells nbval ignores) is left out here too.
 """
 
 import ast
@@ -31,7 +32,8 @@ from scripts import load_script
 
 ROOT = Path(__file__).resolve().parents[1]
 DEFAULT_DATA = ROOT / "data" / "trials"
-CHAPTERS = ["01_assessment", "02_deterministic_model", "03_smoothing", "summary"]
+CHAPTERS = ["01_assessment", "02_deterministic_model", "03_smoothing", "04_optimization",
+            "05_simulation", "summary"]  # fmt: skip
 PERTURBATION = 1e-9  # relative, on every measured coordinate
 GLUE = "application/papermill.record/text/plain"
 WHERE = {"data_source"}  # glued: the directory the trials were read from (here a copy)
@@ -69,14 +71,14 @@ def said(nb: dict) -> tuple[dict, list]:
     """The glued non-float values (name -> text) and the masked text of every other output."""
     glued, shown = {}, []
     for cell in nb["cells"]:
-        if cell["cell_type"] != "code":
+        if cell["cell_type"] != "code" or "nbval-ignore-output" in cell["metadata"].get("tags", []):
             continue
         for out in cell.get("outputs", []):
             scrap = out.get("metadata", {}).get("scrapbook")
             if scrap:
                 kind = out["metadata"].get("vaultbook", {}).get("kind", "exact")
                 text = out["data"].get(GLUE)
-                if text is None or kind == "count" or scrap["name"] in WHERE:
+                if text is None or kind in ("count", "path") or scrap["name"] in WHERE:
                     continue
                 try:
                     value = ast.literal_eval(text)

@@ -111,6 +111,8 @@ def test_glued_numbers_agree_within_their_kind():
     assert glued("zero", "0.002", "-0.003", atol=0.01) is None
     assert glued("count", "10748", "10795") is None
     assert "integer" in glued("count", "10748", "10795.5")
+    assert glued("path", "-2.022014828460804", "-1.834190263584813") is None  # never compared
+    assert glued("path", "'never improves'", "'improves by 0.1'") is None
     assert glued("exact", "10748", "10749") is not None  # a glued integer is exact
     assert glued("search", "(1.2345678, 'a')", "(1.2345679, 'b')").startswith(
         f"{GLUED!r}: the text differs"

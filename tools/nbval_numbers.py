@@ -14,7 +14,8 @@ and the cell passes if it finds no difference:
 - The numbers of a glued value (an output whose metadata has ``scrapbook``) agree when
   ``|a - b| <= atol + rtol * max(|a|, |b|)``, with the tolerance of the output's ``vaultbook``
   metadata (the new output's, else the reference's; ``views.report.glue``), by default the
-  kind "exact" of ``views.report.TOLERANCES``. A glued "count" is not compared.
+  kind "exact" of ``views.report.TOLERANCES``. A glued "count" is not compared (an integer
+  on both sides), nor is a glued "path" (anything on both sides, its words included).
 - Any other number written with 12 or more significant digits on either side (a
   full-precision repr) agrees within the kind "exact".
 - A number written with fewer (a shown number: a table cell ``0.123``, ``12.5 %``) must be
@@ -143,6 +144,8 @@ def compare_numbers(a: Number, b: Number, *, glued: Tolerance | None = None) -> 
     -------
     str or None
     """
+    if glued is not None and glued.kind == "path":
+        return None
     if a.count or b.count or (glued is not None and glued.rtol is None):
         if a.integer and b.integer:
             return None
@@ -193,6 +196,8 @@ def compare_texts(
     -------
     str or None
     """
+    if glued is not None and glued.kind == "path":
+        return None  # one search path's value: the processor changes it, words included
     between_a, numbers_a = tokenize(reference)
     between_b, numbers_b = tokenize(new)
     offset_a = offset_b = 0

@@ -23,10 +23,14 @@ from vaultlib.segments import SEGMENT_NAMES, BodyModel
 #: (rtol, atol), the values a and b agreeing when ``|a - b| <= atol + rtol * max(|a|, |b|)``.
 #: "exact": computed the same way every time, only round-off differs; "search": the result of
 #: an iterative search, which stops at its own tolerance; "zero": zero up to round-off, so an
-#: absolute tolerance; "count": None, never compared (the chapter asserts its range itself).
+#: absolute tolerance; "count": None, never compared (the chapter asserts its range itself);
+#: "path": None, never compared either: a number of one search's path (which runs reach the best,
+#: the value a budgeted solver stops at), which the processor's last bits change (the chapter
+#: asserts its range, and says on the page that it is this build's).
 TOLERANCES: Mapping[str, tuple[float, float] | None] = MappingProxyType(
-    {"exact": (1e-9, 0.0), "search": (1e-6, 0.0), "zero": (0.0, 1e-6), "count": None}
-)
+    {"exact": (1e-9, 0.0), "search": (1e-6, 0.0), "zero": (0.0, 1e-6), "count": None,
+     "path": None}
+)  # fmt: skip
 
 #: The HTML class of a table cell holding a count (:func:`table`'s ``counts``), which nbval does
 #: not compare.
