@@ -5,7 +5,7 @@
 # Other targets: make lock (regenerate requirements.lock), make test-slow (whole books on other
 # trials), make test-lowest (unit tests on the lowest versions pyproject.toml allows), make
 # check-install (`pip install -e .` on a clean venv imports everything vaultlib imports),
-# make notebooks, make data, make clean.
+# make notebooks, make data, make optimum, make clean.
 PYTHON ?= python3
 VENV := .venv
 BIN := $(VENV)/bin
@@ -25,7 +25,7 @@ UV_COMPILE = $(BIN)/uv pip compile --quiet --generate-hashes --python-version 3.
 	--custom-compile-command "make lock"
 
 .PHONY: book test lint unit execute nbval browser browser-built chromium clean data notebooks lock \
-	test-slow test-lowest check-install test-arith
+	test-slow test-lowest check-install test-arith optimum
 
 # The environment, from the lock only: every package at its locked version, checked against its
 # hashes (uv, itself installed from the lock by pip, does the installing: about 5 s instead of
@@ -89,9 +89,7 @@ nbval: execute
 # Other arithmetic, as on a computer with another processor: NumPy's SIMD dispatch limited to
 # its baseline (tools/other_arithmetic.py checks that this really moves the last bits here, and
 # fails if it does not), then every chapter executed and compared with its stored outputs by
-# nbval at the same tolerances, and the unit tests. Chapters 4 and 5 are checked to run and to
-# give outputs of the same kinds only: their optimum is not yet determined to those tolerances
-# (tools/other_arithmetic.py, PROCESSOR_DEPENDENT).
+# nbval at the same tolerances, and the unit tests.
 ARITH := _build/executed-arith
 test-arith: $(STAMP)
 	disabled="$$($(BIN)/python tools/other_arithmetic.py)" && \
@@ -158,6 +156,12 @@ check-install: $(STAMP)
 
 data: $(STAMP)
 	$(BIN)/python -m vaultlib.synthetic
+
+# The book's optimum of the thesis's problem (data/optimum/, vaultlib.optimize.stored): one point
+# of a flat optimal set, fixed for every machine; rewrite it when the objective or its bounds
+# change (the chapters then fail, naming this command).
+optimum: $(STAMP)
+	$(BIN)/python -m vaultlib.optimize.stored
 
 clean:
 	rm -rf _build .jupyter_cache

@@ -10,7 +10,7 @@ LINK = re.compile(r"\{download\}`[^<`]*<\.\./(?P<path>[^>]+)>`")
 
 def test_every_data_file_is_linked_and_every_link_exists():
     linked = {m["path"] for m in LINK.finditer(PAGE.read_text(encoding="utf-8"))}
-    folders = ("data/trials", "data/thesis", "data/template", "data/examples")
+    folders = ("data/trials", "data/thesis", "data/template", "data/examples", "data/optimum")
     files = {
         p.relative_to(ROOT).as_posix()
         for folder in folders

@@ -97,3 +97,16 @@ def test_a_pushoff_result_with_its_bounds_gives_the_same_limits(search, table):
 def test_options_are_checked(search):
     with pytest.raises(ValueError, match="step"):
         optimize.limiting_constraints(search, step=0.0)
+
+
+def test_a_row_at_the_activity_threshold_is_refused_not_decided(search, monkeypatch):
+    """Whether a bound is active becomes words; a row within ACTIVE_MARGIN of ACTIVE_TOL
+    would let round-off choose them, so the limits refuse to say."""
+    p, z = limits.polished_point(search)
+    values = limits._rows(p, z)  # no row is close at the real optimum
+    gap = np.abs(values - limits.ACTIVE_TOL)
+    assert gap.min() >= limits.ACTIVE_MARGIN
+    i = int(np.argmin(gap))
+    monkeypatch.setattr(limits, "ACTIVE_TOL", float(values[i]) + limits.ACTIVE_MARGIN / 4)
+    with pytest.raises(ValueError, match="round-off's choice"):
+        limits._rows(p, z)

@@ -8,7 +8,8 @@ The 43 variables (quintic polynomials of x1..x7 over the contact, and its durati
 shared set-up and result type (:mod:`~vaultlib.optimize.problem`); the thesis's three Complex
 runs (:func:`reproduce_thesis`); gradient searches with the penalties written smoothly
 (:mod:`~vaultlib.optimize.local`), from many feasible starts (:func:`multistart`; run once per
-book build for the chapters that share it, :func:`shared_multistart`), and every
+book build for the chapters that share it, :func:`shared_multistart`; the point of the flat
+optimal set the book shows, stored and checked, :func:`stored_optimum`), and every
 solver on equal terms (:mod:`~vaultlib.optimize.compare`); Table IV.7
 (:mod:`~vaultlib.optimize.performance`) and the published optimum evaluated in the model
 (:mod:`~vaultlib.optimize.published`). The closed forms of the chain that make a whole
@@ -29,11 +30,12 @@ from vaultlib.optimize.problem import (
     scaled_problem,
 )
 from vaultlib.optimize.shared import shared_multistart
+from vaultlib.optimize.stored import stored_optimum
 from vaultlib.optimize.thesis_run import INITIAL, MAXITER, reproduce_thesis
 
 __all__ = [
     "OBJECTIVES", "INITIAL", "MAXITER", "PushoffResult", "check_start", "make_result",
     "prepare", "scaled_problem", "reproduce_thesis", "MultistartResult", "multistart",
-    "shared_multistart",
+    "shared_multistart", "stored_optimum",
     "limiting_constraints", "active_limits",
 ]  # fmt: skip

@@ -38,12 +38,13 @@ from vaultlib.optimize.local import SmoothProblem, smooth_problem, solve_local
 from vaultlib.optimize.objective import PushoffInputs
 from vaultlib.optimize.problem import FD_STEP
 
-__all__ = ["STEP", "TOP", "AGREE_RTOL", "active_limits", "limiting_constraints"]
+__all__ = ["STEP", "TOP", "AGREE_RTOL", "active_limits", "limiting_constraints", "polished_point"]
 
 STEP = 0.01  # relaxation step: this fraction of the bound's width (max - min)
 TOP = 5  # limits verified by re-optimization
 AGREE_RTOL = 0.2  # predicted and verified gains "agree" within 20 % of the verified gain
 ACTIVE_TOL = 1e-3  # active: within 0.1 % of the bound's width (SLSQP can stop 1e-4 short)
+ACTIVE_MARGIN = 1e-9  # a row this close to ACTIVE_TOL is neither: round-off would decide
 MIN_GAIN = 1e-4  # J (0.01 cm): a limit whose relaxation by STEP predicts less does not bind
 POLISH_ROUNDS = 4  # local searches at most, each from where the last ended
 POLISH_TOL = 1e-7  # J: polishing stops once a search gains less than this
@@ -112,9 +113,20 @@ def _gradients(p, z, h: float = FD_STEP):
 
 def _rows(p, z):
     """Constraint values (m,) at z: implicit (168, in range units), z >= 0, 1 - z >= 0 (43
-    each), then the band excesses negated (8: > 0 inside a band, active at or beyond it)."""
+    each), then the band excesses negated (8: > 0 inside a band, active at or beyond it).
+
+    Raises ValueError if a row lies within :data:`ACTIVE_MARGIN` of :data:`ACTIVE_TOL`: whether
+    it is active (a word of the limits' table) would then be round-off's choice.
+    """
     ex = p.reward_and_excess(z[None])[1][0]
-    return np.concatenate([p.constraints(z), z, 1.0 - z, -ex])
+    values = np.concatenate([p.constraints(z), z, 1.0 - z, -ex])
+    close = np.flatnonzero(np.abs(values - ACTIVE_TOL) < ACTIVE_MARGIN)
+    if close.size:
+        keys = _keys(len(p.row_scale))
+        raise ValueError(f"limits: rows {[keys[i] for i in close]} lie within {ACTIVE_MARGIN:g} "
+                         f"of the activity threshold {ACTIVE_TOL:g}: active or not is "
+                         "round-off's choice")  # fmt: skip
+    return values
 
 
 def _keys(n_implicit: int) -> list:
@@ -267,17 +279,24 @@ def _relaxed(p: SmoothProblem, key, delta: float):
 
 def _polish(result, problem, bounds, inputs, body, maxiter):
     """The problem and the point: local searches from the result's point until one gains
-    less than :data:`POLISH_TOL` (at most :data:`POLISH_ROUNDS`)."""
+    less than :data:`POLISH_TOL` (at most :data:`POLISH_ROUNDS`). A search that gains less
+    leaves the point where it was, so a point already polished is its own polish (the same
+    on every machine: the search's own path, which is not, is not taken)."""
     p, x = _problem(result, problem, bounds, inputs, body)
     z = np.clip(p.scaling.to_z(x), 0.0, 1.0)
     f = _value(p, z)
     for _ in range(POLISH_ROUNDS):
         run = solve_local(p, z, maxiter=maxiter)
-        z, gain = run.z, f - run.fun
-        f = run.fun
-        if gain < POLISH_TOL:
+        if f - run.fun < POLISH_TOL:
             break
+        z, f = run.z, run.fun
     return p, z
+
+
+def polished_point(result, *, maxiter: int = MAXITER) -> tuple[SmoothProblem, np.ndarray]:
+    """The problem of a :class:`~vaultlib.optimize.multistart.MultistartResult` and its best
+    point polished as :func:`limiting_constraints` polishes it (scaled variables z, (43,))."""
+    return _polish(result, None, None, None, None, maxiter)
 
 
 def active_limits(result, *, step: float = STEP, problem: SmoothProblem | None = None,
