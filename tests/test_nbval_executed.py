@@ -220,69 +220,16 @@ def test_numbers_are_compared_the_same_way_when_nbval_executes_the_notebook(tmp_
     assert "0.127 vs 0.125: differ by 0.002 > 0.001" in out, out
 
 
-# --- chapters stored on other arithmetic (tools/other_arithmetic.py, PROCESSOR_DEPENDENT) ------
-def _stored_on(fingerprint: str, cells) -> "nbformat.NotebookNode":
-    nb = notebook(cells)
-    nb.metadata["vaultbook"] = {"arithmetic": fingerprint}
-    return nb
-
-
-def test_a_chapter_stored_on_other_arithmetic_is_checked_for_kinds_of_outputs(tmp_path):
-    """04_optimization stored elsewhere: other numbers pass, other kinds of outputs fail, and
-    the run says which notebook was not compared; on the same arithmetic numbers count."""
-    sys.path.insert(0, str(ROOT / "tools"))
-    import other_arithmetic
-
-    here = other_arithmetic.fingerprint()
-    ref = [("j()", [glued("-2.3856802888328215")]), ("k()", [result("1")])]
-    new = [("j()", [glued("-2.3856806106917228")]), ("k()", [stream("1\n")])]
-    for where, fingerprint in (("elsewhere", "0" * 16), ("here", here)):
-        directory = tmp_path / where
-        run_nbval(directory, {"04_optimization": (ref, new), "03_smoothing": (ref, new)})
-        for name in ("04_optimization", "03_smoothing"):  # stored on `fingerprint`
-            nbformat.write(_stored_on(fingerprint, ref), directory / "nb" / f"{name}.ipynb")
-        report = run_nbval_again(directory)
-        assert "FAILED nb/04_optimization.ipynb::Cell 1" in report, report  # result -> stream
-        assert "FAILED nb/03_smoothing.ipynb::Cell 0" in report, report  # not processor-bound
-        elsewhere = "FAILED nb/04_optimization.ipynb::Cell 0" not in report
-        assert elsewhere == (where == "elsewhere"), report
-        said = "nbval: 04_optimization.ipynb was stored on other arithmetic"
-        assert (said in report) == (where == "elsewhere"), report
-        assert "outputs of other kinds than the stored ones" in report or where == "here"
-
-
-def run_nbval_again(directory: Path) -> str:
-    """nbval on the notebooks :func:`run_nbval` wrote into ``directory`` (as they are now)."""
-    env = dict(os.environ, PYTHONPATH=str(ROOT / "tools"))
-    args = ["-p", "nbval_executed", "--nbval-executed", "ex", "--nbval", "--nbval-current-env",
-            "--nbval-sanitize-with", str(SANITIZE), "-p", "no:cacheprovider", "-rfEs",
-            "--rootdir", ".", "nb"]  # fmt: skip
-    run = subprocess.run([sys.executable, "-m", "pytest", "-q", "-n", "0", *args], cwd=directory,
-                         env=env, capture_output=True, text=True, check=False)  # fmt: skip
-    return run.stdout + run.stderr
-
-
-def test_the_fingerprint_names_the_arithmetic_not_what_was_imported():
-    """The same in a fresh interpreter and after SciPy's BLAS is loaded; another with NumPy's
-    SIMD dispatch limited (the make test-arith setting), where that changes NumPy's results."""
-    tools = str(ROOT / "tools")
-    probe = "import sys; sys.path.insert(0, {!r}); {}import other_arithmetic as o; "
-    probe += "print(o.fingerprint())"
-
-    base = {k: v for k, v in os.environ.items() if k != "NPY_DISABLE_CPU_FEATURES"}  # test-arith
-
-    def fingerprint(pre="", **env):
-        code = probe.format(tools, pre)
-        run = subprocess.run([sys.executable, "-c", code], env=dict(base, **env),
-                             capture_output=True, text=True, check=True)  # fmt: skip
-        return run.stdout.strip()
-
-    plain = fingerprint()
-    assert re.fullmatch(r"[0-9a-f]{16}", plain), plain
-    assert fingerprint("import scipy.linalg; import scipy.optimize; ") == plain
+def test_the_limited_simd_dispatch_really_changes_numpys_results():
+    """tools/other_arithmetic.py (make test-arith) prints the setting only where it moves the
+    probe's hash; elsewhere it says there is no other arithmetic to test with."""
     check = subprocess.run([sys.executable, str(ROOT / "tools" / "other_arithmetic.py")],
                            capture_output=True, text=True, check=False)  # fmt: skip
     if check.returncode != 0:
         assert "no other arithmetic to test with" in check.stderr, check.stderr
         pytest.skip("no SIMD features to disable on this machine")
-    assert fingerprint(NPY_DISABLE_CPU_FEATURES=check.stdout.strip()) != plain
+    sys.path.insert(0, str(ROOT / "tools"))
+    import other_arithmetic
+
+    assert check.stdout.strip() == other_arithmetic.DISABLED
+    assert other_arithmetic.digest(None) != other_arithmetic.digest(other_arithmetic.DISABLED)

@@ -16,10 +16,6 @@ sanitizer, failure reports):
   (streams, display data, results, errors, then idle) that produced its outputs. The executed
   notebook must hold exactly the reference's code cells, in order; otherwise the chapter fails
   with a message saying so. Without the option nbval executes the notebooks itself.
-- **Other arithmetic.** The notebooks of ``other_arithmetic.PROCESSOR_DEPENDENT`` (chapters 4
-  and 5) record the fingerprint of the arithmetic they were executed on; where this process's
-  differs, each of their cells is checked to run without an error and to give outputs of the
-  same kinds, not their numbers or words, and the run ends with a line saying so.
 
 Load it with ``PYTHONPATH=tools pytest -p nbval_executed --nbval ...`` (the Makefile does).
 """
@@ -33,7 +29,6 @@ from queue import Empty
 
 import nbformat
 import nbval_numbers
-import other_arithmetic
 import pytest
 from nbval.plugin import IPyNbCell, IPyNbFile
 
@@ -48,32 +43,10 @@ def pytest_addoption(parser):
     )
 
 
-_OTHER: dict[str, tuple[str, str]] = {}  # notebooks stored on other arithmetic
-
-
-def _kinds(outputs, skip) -> list:
-    """Each output's type and the mime types of its data (what nbval would compare)."""
-    return [
-        (o.get("output_type"), sorted(k for k in o.get("data", {}) if k not in skip))
-        for o in outputs
-    ]
-
-
 class NumericNbCell(IPyNbCell):
     """nbval's cell, whose outputs failing the exact comparison get a number-by-number one."""
 
     def compare_outputs(self, test, ref, skip_compare=None) -> bool:
-        if getattr(self.parent, "other_arithmetic", None):
-            # stored on other arithmetic (module docstring): the cell ran without an error
-            # (nbval checks that first) and gave outputs of the same kinds
-            skip = skip_compare or self.parent.skip_compare
-            if _kinds(test, skip) == _kinds(ref, skip):
-                return True
-            self.comparison_traceback = [
-                f"outputs of other kinds than the stored ones: {_kinds(test, skip)} != "
-                f"{_kinds(ref, skip)}"
-            ]
-            return False
         if super().compare_outputs(test, ref, skip_compare):
             return True
         reasons = nbval_numbers.compare_outputs(
@@ -92,36 +65,13 @@ class NumericNbCell(IPyNbCell):
 
 
 class NumericNbFile(IPyNbFile):
-    """nbval's notebook collector, whose cells are :class:`NumericNbCell`.
-
-    ``other_arithmetic`` is set (to the stored and the present fingerprints) when the stored
-    notebook is one of :data:`other_arithmetic.PROCESSOR_DEPENDENT` and was executed on other
-    arithmetic than this process's.
-    """
-
-    other_arithmetic: tuple[str, str] | None = None
+    """nbval's notebook collector, whose cells are :class:`NumericNbCell`."""
 
     def collect(self):
-        cells = list(super().collect())  # reads self.nb
-        stored = self.nb.metadata.get("vaultbook", {}).get("arithmetic")
-        if self.path.stem in other_arithmetic.PROCESSOR_DEPENDENT and stored:
-            here = other_arithmetic.fingerprint()
-            if stored != here:
-                self.other_arithmetic = (stored, here)
-                _OTHER[self.path.name] = self.other_arithmetic
-        for cell in cells:
+        for cell in super().collect():
             yield NumericNbCell.from_parent(
                 self, name=cell.name, cell_num=cell.cell_num, cell=cell.cell, options=cell.options
             )
-
-
-def pytest_terminal_summary(terminalreporter):
-    for name, (stored, here) in sorted(_OTHER.items()):
-        terminalreporter.write_line(
-            f"nbval: {name} was stored on other arithmetic (fingerprint {stored}, here {here}): "
-            "its cells were checked to run and to give outputs of the same kinds, not their "
-            "numbers or words (tools/other_arithmetic.py, PROCESSOR_DEPENDENT)"
-        )
 
 
 class ReplayKernel:

@@ -36,7 +36,6 @@ from pathlib import Path
 import jupytext
 import nbformat
 from nbclient import NotebookClient
-from other_arithmetic import PROCESSOR_DEPENDENT, fingerprint
 
 from vaultlib.bookbuild import KERNEL_THREADS
 from vaultlib.optimize.shared import SHARED_ENV
@@ -156,8 +155,6 @@ def build(source: Path):
     ).execute()
     assign_ids(nb)
     strip_volatile(nb)
-    if source.stem in PROCESSOR_DEPENDENT:  # nbval compares its numbers on this arithmetic only
-        nb.metadata["vaultbook"] = {"arithmetic": fingerprint()}
     return nb
 
 
