@@ -96,6 +96,10 @@ def test_optimize_parallel_equals_serial_bit_for_bit(squad_dirs, tmp_path, capsy
     assert table.loc["anna", "status"] == "ok" and np.isfinite(table.loc["anna", "J"])
     assert table.loc["ben", "status"].startswith("error: trial(s) do not load")
     assert len(json.loads(table.loc["anna", "x"])) == 43
+    # the take-off a coach reads, and the flight it predicts, beside J
+    for k in ("HCMTO", "VVTO", "HVTO", "AHD", "AMPSF", "THC", "HCM", "DPSF", "TPSF"):
+        assert np.isfinite(table.loc["anna", k]), k
+    assert 0.5 < table.loc["anna", "TPSF"] < 2 and table.loc["anna", "AMPSF"] < 0
 
 
 def test_optimize_on_a_dask_local_cluster_equals_serial(squad_dirs, tmp_path):

@@ -33,9 +33,12 @@ from vaultlib import film
 from vaultlib.film.checks import TrialFormatError
 
 __all__ = ["trial_files", "assess_many", "gymnasts", "task_seed", "optimize_gymnast",
-           "optimize_squad", "write_table", "limits_text", "LIMITS"]  # fmt: skip
+           "optimize_squad", "write_table", "limits_text", "LIMITS", "TAKEOFF"]  # fmt: skip
 
 LIMITS = 3  # limits of each optimum that ``vaultbook optimize`` reports
+# the take-off variables of each optimum's row (HCMTO, HVTO, VVTO, AHD, AMPSF, THC) and the
+# flight they predict (HCM, DPSF, TPSF): Table IV.7's names and SI units
+TAKEOFF = ("HCMTO", "VVTO", "HVTO", "AHD", "AMPSF", "THC", "HCM", "DPSF", "TPSF")
 _ERRORS = (TrialFormatError, ValueError, FileNotFoundError, KeyError, OSError)
 
 
@@ -115,14 +118,18 @@ def optimize_gymnast(subject: str, paths, *, seed: int, starts: int, maxiter: in
                      limits: int = LIMITS) -> dict:  # fmt: skip
     """One gymnast's individualized optimization, as one row (never raises on bad data).
 
-    With ``limits`` > 0 the row ends with the top limits of the optimum
-    (:func:`vaultlib.optimize.limiting_constraints`, verified): ``limit_k`` (the reader's
+    The problem is the gymnast's own (:meth:`vaultlib.optimize.PushoffProblem.from_trials`: the
+    bounds, inputs and body of its trials). The row holds J, the penalties, the contact time, the
+    runs, the 43 variables (``x``, JSON) and the take-off a coach reads with the flight it
+    predicts (:data:`TAKEOFF`, Table IV.7's names and SI units). With ``limits`` > 0 the row
+    ends with the top limits of the optimum (:func:`vaultlib.optimize.limiting_constraints`,
+    verified): ``limit_k`` (the reader's
     name), ``limit_k_table``, ``limit_k_gain_cm`` (verified) and ``limit_k_predicted_cm``
     for k = 1..limits, empty where fewer bind.
     """
-    from vaultlib.optimize.constraints import derive_bounds
     from vaultlib.optimize.limits import limiting_constraints
     from vaultlib.optimize.multistart import multistart
+    from vaultlib.optimize.pushoff import PushoffProblem
 
     own = task_seed(seed, subject)
     row = {"subject": subject, "files": ";".join(str(p) for p in paths), "seed": own,
@@ -137,10 +144,9 @@ def optimize_gymnast(subject: str, paths, *, seed: int, starts: int, maxiter: in
         row["status"] = "error: trial(s) do not load: " + " | ".join(failed)
         return row
     try:
-        ib = derive_bounds(trials, cutoff=cutoff)
-        body = film.body_for(next(t for t in trials if t.name == ib.best_trial))
-        result = multistart(formulation, starts=starts, seed=own, maxiter=maxiter,
-                            bounds=ib.bounds, inputs=ib.inputs, body=body)  # fmt: skip
+        problem = PushoffProblem.from_trials(trials, formulation=formulation, cutoff=cutoff)
+        ib = problem.individual
+        result = multistart(problem, starts=starts, seed=own, maxiter=maxiter)
         top = limiting_constraints(result, top=limits) if limits > 0 else None
     except _ERRORS + (ArithmeticError, RuntimeError) as err:
         row["status"] = _why(err)
@@ -149,6 +155,8 @@ def optimize_gymnast(subject: str, paths, *, seed: int, starts: int, maxiter: in
     row.update({
         "best_trial": ib.best_trial, "J": float(best.j_full), "penalties": float(best.j_penalties),
         "t_c_s": float(best.t_c), "reached": int(result.n_reached),
+        # the take-off a coach reads (Table IV.7's variables, SI units) and the predicted flight
+        **{k: float(best.table[k]) for k in TAKEOFF},
         "runs_status": ";".join(str(s) for s in result.runs["status"]),
         "x": json.dumps([float(v) for v in best.x]),
     })  # fmt: skip

@@ -5,7 +5,6 @@ import pytest
 
 from vaultlib import optimize, thesis
 from vaultlib.optimize import limits
-from vaultlib.optimize.implicit import ProblemBounds
 
 COLUMNS = ["constraint", "table", "multiplier", "predicted_gain", "predicted_gain_cm",
            "verified_gain", "verified_gain_cm", "verified_gain_height_cm",
@@ -84,14 +83,21 @@ def test_a_band_multiplier_is_twice_its_excess(search):
         assert row.empty or row["multiplier"].iloc[0] < 2e-3
 
 
-def test_a_pushoff_result_with_its_bounds_gives_the_same_limits(search, table):
-    again = optimize.limiting_constraints(search.best, top=4, verify=False,
-                                          bounds=ProblemBounds.thesis())  # fmt: skip
+def test_a_pushoff_result_gives_the_limits_of_its_own_problem(search, table):
+    assert search.best.problem is search.problem
+    again = optimize.limiting_constraints(search.best, top=4, verify=False)
     assert "verified_gain" not in again.columns
     assert set(again["constraint"]) == set(table["constraint"])
     mine = table.set_index("constraint")["multiplier"]
     np.testing.assert_allclose(again.set_index("constraint")["multiplier"][mine.index], mine,
                                rtol=1e-9)  # fmt: skip
+
+
+def test_a_result_without_its_problem_is_refused(search):
+    from dataclasses import replace
+
+    with pytest.raises(ValueError, match="carries no problem"):
+        optimize.limiting_constraints(replace(search.best, problem=None), verify=False)
 
 
 def test_options_are_checked(search):

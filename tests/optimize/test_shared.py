@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from vaultlib.optimize import multistart, shared
+from vaultlib.optimize import PushoffProblem, multistart, shared
 from vaultlib.optimize.shared import SHARED_ENV, shared_key, shared_multistart
 
 
@@ -41,6 +41,7 @@ def test_the_key_follows_arguments_and_code_not_jobs(monkeypatch):
     key = shared_key("physical", starts=32, seed=0)
     assert shared_key("physical", starts=32, seed=0, jobs=2) == key
     assert shared_key("physical", objective="full", starts=32, seed=0) == key  # the default
+    assert shared_key(PushoffProblem.thesis(), starts=32, seed=0) == key  # the same problem
     others = {
         shared_key("as_printed", starts=32, seed=0),
         shared_key("physical", starts=32, seed=1),

@@ -29,12 +29,14 @@ from vaultlib.optimize.problem import (
     prepare,
     scaled_problem,
 )
+from vaultlib.optimize.pushoff import PushoffProblem
 from vaultlib.optimize.shared import shared_multistart
 from vaultlib.optimize.stored import stored_optimum
 from vaultlib.optimize.thesis_run import INITIAL, MAXITER, reproduce_thesis
 
 __all__ = [
-    "OBJECTIVES", "INITIAL", "MAXITER", "PushoffResult", "check_start", "make_result",
+    "OBJECTIVES", "INITIAL", "MAXITER", "PushoffProblem", "PushoffResult", "check_start",
+    "make_result",
     "prepare", "scaled_problem", "reproduce_thesis", "MultistartResult", "multistart",
     "shared_multistart", "stored_optimum",
     "limiting_constraints", "active_limits",

@@ -176,9 +176,8 @@ def compare_solvers(
 
     def add(name, x, nfev, wall, status, method, share=budget):
         r = make_result(
-            x, runs=(), nfev=nfev, wall=wall, method=method, formulation=p.formulation,
-            objective=p.objective, start=StartPoint(ms.starts[0], float("nan"), "spread"),
-            inputs=p.inputs, body=p.body,
+            x, runs=(), nfev=nfev, wall=wall, method=method, problem=p,
+            start=StartPoint(ms.starts[0], float("nan"), "spread"),
         )  # fmt: skip
         results[name] = r
         rows[name] = {

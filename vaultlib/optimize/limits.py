@@ -33,7 +33,7 @@ import numpy as np
 import pandas as pd
 
 from vaultlib.optimize import kkt, penalties, ritz
-from vaultlib.optimize.implicit import FRACTIONS, ProblemBounds
+from vaultlib.optimize.implicit import FRACTIONS
 from vaultlib.optimize.local import SmoothProblem, smooth_problem, solve_local
 from vaultlib.optimize.objective import PushoffInputs
 from vaultlib.optimize.problem import FD_STEP
@@ -196,14 +196,15 @@ def _describe(key, p, inputs) -> dict:
                 width=width, target=f"{JOINTS[c]} pattern of the trials")  # fmt: skip
 
 
-def _problem(result, problem, bounds, inputs, body) -> tuple[SmoothProblem, np.ndarray]:
-    if hasattr(result, "best") and hasattr(result, "problem"):  # a MultistartResult
-        return result.problem, np.asarray(result.best.x, dtype=float)
-    if problem is None:
-        b = ProblemBounds.thesis() if bounds is None else bounds
-        problem = smooth_problem(b, formulation=result.formulation, objective=result.objective,
-                                 inputs=inputs, body=body)  # fmt: skip
-    return problem, np.asarray(result.x, dtype=float)
+def _problem(result) -> tuple[SmoothProblem, np.ndarray]:
+    """The smooth problem of a result (its own: body, bounds, inputs) and its point x."""
+    if hasattr(result, "best") and hasattr(result, "smooth"):  # a MultistartResult
+        return result.smooth, np.asarray(result.best.x, dtype=float)
+    pp = getattr(result, "problem", None)
+    if pp is None:
+        raise ValueError("limits: the result carries no problem (a PushoffResult or a "
+                         "MultistartResult of vaultlib.optimize)")  # fmt: skip
+    return pp.smooth(), np.asarray(result.x, dtype=float)
 
 
 def _table(p, z, *, step: float) -> tuple[pd.DataFrame, float]:
@@ -277,12 +278,12 @@ def _relaxed(p: SmoothProblem, key, delta: float):
                           inputs=p.inputs, body=p.body)  # fmt: skip
 
 
-def _polish(result, problem, bounds, inputs, body, maxiter):
+def _polish(result, maxiter):
     """The problem and the point: local searches from the result's point until one gains
     less than :data:`POLISH_TOL` (at most :data:`POLISH_ROUNDS`). A search that gains less
     leaves the point where it was, so a point already polished is its own polish (the same
     on every machine: the search's own path, which is not, is not taken)."""
-    p, x = _problem(result, problem, bounds, inputs, body)
+    p, x = _problem(result)
     z = np.clip(p.scaling.to_z(x), 0.0, 1.0)
     f = _value(p, z)
     for _ in range(POLISH_ROUNDS):
@@ -296,18 +297,16 @@ def _polish(result, problem, bounds, inputs, body, maxiter):
 def polished_point(result, *, maxiter: int = MAXITER) -> tuple[SmoothProblem, np.ndarray]:
     """The problem of a :class:`~vaultlib.optimize.multistart.MultistartResult` and its best
     point polished as :func:`limiting_constraints` polishes it (scaled variables z, (43,))."""
-    return _polish(result, None, None, None, None, maxiter)
+    return _polish(result, maxiter)
 
 
-def active_limits(result, *, step: float = STEP, problem: SmoothProblem | None = None,
-                  bounds: ProblemBounds | None = None, inputs=None, body=None,
-                  maxiter: int = MAXITER) -> pd.DataFrame:  # fmt: skip
+def active_limits(result, *, step: float = STEP, maxiter: int = MAXITER) -> pd.DataFrame:
     """Every limit active at the (polished) optimum, with its multiplier; no re-optimization.
 
     Parameters as in :func:`limiting_constraints`. Returns its columns up to
     ``predicted_gain_cm``, sorted by predicted gain, with ``attrs["kkt_residual"]``.
     """
-    p, z = _polish(result, problem, bounds, inputs, body, maxiter)
+    p, z = _polish(result, maxiter)
     table, residual = _table(p, z, step=step)
     table = table.drop(columns="key")
     table.attrs["kkt_residual"] = residual
@@ -315,24 +314,19 @@ def active_limits(result, *, step: float = STEP, problem: SmoothProblem | None =
 
 
 def limiting_constraints(result, *, top: int = TOP, verify: bool = True, step: float = STEP,
-                         problem: SmoothProblem | None = None,
-                         bounds: ProblemBounds | None = None, inputs=None, body=None,
                          maxiter: int = MAXITER) -> pd.DataFrame:  # fmt: skip
     """The limits that hold the optimum back: multipliers, predicted and verified gains.
 
     Parameters
     ----------
     result : PushoffResult or MultistartResult
-        An optimum of the push-off (a multistart's carries its problem; for a PushoffResult
-        give ``problem`` or ``bounds``/``inputs``/``body``, default the thesis's).
+        An optimum of the push-off; its ``problem`` (body, bounds, inputs) is the one analysed.
     top : int, keyword-only
         Limits reported: those with the largest predicted gain (multiplier > 0).
     verify : bool, keyword-only
         Re-optimize each with its limit relaxed by ``step`` of its width (warm start).
     step : float, keyword-only
         Relaxation as a fraction of the bound's width (max - min), > 0.
-    problem, bounds, inputs, body : optional, keyword-only
-        The problem ``result`` solved, when it is a PushoffResult.
     maxiter : int, keyword-only
         Iterations per stage of the polishing and verifying searches.
 
@@ -351,7 +345,7 @@ def limiting_constraints(result, *, top: int = TOP, verify: bool = True, step: f
     """
     if not step > 0:
         raise ValueError(f"step: must be > 0, got {step!r}")
-    p, z = _polish(result, problem, bounds, inputs, body, maxiter)
+    p, z = _polish(result, maxiter)
     table, residual = _table(p, z, step=step)
     table = table[table["predicted_gain"] >= MIN_GAIN].head(int(top)).reset_index(drop=True)
     base_j = _value(p, z)

@@ -34,6 +34,7 @@ from vaultlib.optimize.local import (
     solve_local,
 )
 from vaultlib.optimize.problem import PushoffResult, make_result
+from vaultlib.optimize.pushoff import PushoffProblem, as_problem
 from vaultlib.optimize.starts import StartPoint, _margin, spread_starts
 
 __all__ = ["REACH_RTOL", "MultistartResult", "multistart", "search_from", "reach_tolerance"]
@@ -71,8 +72,10 @@ class MultistartResult:
         The starting points (variables), as given to the searches.
     points : ndarray, shape (starts, 43)
         The end point of every run (variables).
-    problem : SmoothProblem
-        The problem searched (bounds, reading, objective, inputs, body).
+    problem : PushoffProblem
+        The problem searched (body, bounds, inputs, reading, objective, where they came from).
+    smooth : SmoothProblem
+        The same problem as the gradient searches saw it (scaled variables).
     method : str
     jobs : int
         Worker processes used.
@@ -84,7 +87,8 @@ class MultistartResult:
     runs: pd.DataFrame
     starts: np.ndarray
     points: np.ndarray
-    problem: SmoothProblem
+    problem: PushoffProblem
+    smooth: SmoothProblem
     method: str
     jobs: int
     wall_time: float
@@ -111,9 +115,9 @@ def _run_one(args) -> tuple[int, LocalRun]:
 
 
 def multistart(
-    formulation: str,
+    problem,
     *,
-    objective: str = "full",
+    objective: str | None = None,
     starts: int = 32,
     seed: int = 0,
     jobs: int = 1,
@@ -130,10 +134,12 @@ def multistart(
 
     Parameters
     ----------
-    formulation : {"as_printed", "physical"}
-        Reading of the impulse equations (:mod:`vaultlib.optimize.objective`).
+    problem : PushoffProblem or {"as_printed", "physical"}
+        The problem (:class:`vaultlib.optimize.pushoff.PushoffProblem`), or a reading of the
+        impulse equations, which means the thesis's problem in that reading
+        (:func:`vaultlib.optimize.pushoff.as_problem`).
     objective : {"full", "penalties"}, keyword-only
-        Eq 34, or its penalties only.
+        Eq 34, or its penalties only; default the problem's (``"full"`` for a reading).
     starts : int, keyword-only
         Number of starts (:func:`vaultlib.optimize.starts.spread_starts`), >= 1.
     seed : int, keyword-only
@@ -150,7 +156,7 @@ def multistart(
     maxfev : int, optional, keyword-only
         Evaluations (points) per start after which trust-constr is stopped.
     bounds, inputs, body : optional
-        Default: Tables IV.4-IV.6 and the thesis's body model.
+        With a reading only: in place of Tables IV.4-IV.6 and the thesis's body model.
     progress : bool, keyword-only
         One line on stderr per finished run.
 
@@ -166,21 +172,18 @@ def multistart(
     """
     if int(starts) != starts or starts < 1:
         raise ValueError(f"starts: must be a positive integer, got {starts!r}")
-    b = ProblemBounds.thesis() if bounds is None else bounds
-    b.check()
-    problem = smooth_problem(b, formulation=formulation, objective=objective, inputs=inputs,
-                             body=body)  # fmt: skip
+    pp = as_problem(problem, objective=objective, bounds=bounds, inputs=inputs, body=body)
     t0 = time.perf_counter()
-    x0 = spread_starts(int(starts), b, seed=seed)
+    x0 = spread_starts(int(starts), pp.bounds, seed=seed)
     note = f"spread_starts({int(starts)}, seed={seed})"
-    return search_from(x0, problem, method=method, jobs=jobs, maxiter=maxiter,
+    return search_from(x0, pp, method=method, jobs=jobs, maxiter=maxiter,
                        time_limit=time_limit, maxfev=maxfev, progress=progress,
                        note=note, t0=t0)  # fmt: skip
 
 
 def search_from(
     x0,
-    problem: SmoothProblem,
+    problem: PushoffProblem,
     *,
     method: str = "slsqp",
     jobs: int = 1,
@@ -191,7 +194,8 @@ def search_from(
     note: str = "given starts",
     t0: float | None = None,
 ) -> MultistartResult:
-    """Local searches from given feasible starts x0 (n, 43): :func:`multistart`'s engine.
+    """Local searches from given feasible starts x0 (n, 43) of ``problem`` (a
+    :class:`~vaultlib.optimize.pushoff.PushoffProblem`): :func:`multistart`'s engine.
 
     ``note`` says where the starts came from (it names the best run's start); ``t0`` is the
     :func:`time.perf_counter` at which the search began (default: now). Other options as in
@@ -203,7 +207,10 @@ def search_from(
     if int(jobs) != jobs or jobs < 1:
         raise ValueError(f"jobs: must be a positive integer, got {jobs!r}")
     x0 = np.atleast_2d(np.asarray(x0, dtype=float))
-    b, formulation, objective = problem.bounds, problem.formulation, problem.objective
+    pp = problem
+    b, formulation, objective = pp.bounds, pp.formulation, pp.objective
+    problem = smooth_problem(b, formulation=formulation, objective=objective, inputs=pp.inputs,
+                             body=pp.body)  # fmt: skip
     options = {"method": method, "maxiter": int(maxiter), "time_limit": float(time_limit),
                "maxfev": maxfev}  # fmt: skip
     tasks = [(j, problem.scaling.to_z(x), problem, options) for j, x in enumerate(x0)]
@@ -246,7 +253,6 @@ def search_from(
     start = StartPoint(x0[k], _margin(x0[k], b), "spread", note=f"start {k} of {note}")
     best = make_result(
         points[k], runs=(runs[k],), nfev=int(table["nfev"].sum()), wall=wall, start=start,
-        method=f"multistart-{method}", formulation=formulation, objective=objective,
-        inputs=problem.inputs, body=problem.body,
+        method=f"multistart-{method}", problem=pp,
     )  # fmt: skip
-    return MultistartResult(best, table, x0, points, problem, method, int(jobs), wall)
+    return MultistartResult(best, table, x0, points, pp, problem, method, int(jobs), wall)

@@ -56,6 +56,9 @@ class PushoffResult:
         Seconds for the optimization (start excluded).
     start : StartPoint
         The start used.
+    problem : PushoffProblem
+        The problem solved (:class:`vaultlib.optimize.pushoff.PushoffProblem`): the body, the
+        bounds and the inputs the result belongs to.
     """
 
     x: np.ndarray
@@ -72,6 +75,7 @@ class PushoffResult:
     nfev: int
     wall_time: float
     start: StartPoint
+    problem: object
 
     @property
     def history(self) -> pd.DataFrame:
@@ -146,17 +150,18 @@ def check_start(x, bounds: ProblemBounds) -> np.ndarray:
     return x
 
 
-def make_result(x, *, runs, nfev, wall, start, method, formulation, objective,
-                inputs=None, body=None) -> PushoffResult:  # fmt: skip
-    """Assemble a :class:`PushoffResult` at x (used by the Complex and the modern solvers)."""
-    terms = obj.evaluate(x, inputs, body, formulation=formulation)
+def make_result(x, *, runs, nfev, wall, start, method, problem) -> PushoffResult:
+    """Assemble a :class:`PushoffResult` at x of ``problem`` (a
+    :class:`~vaultlib.optimize.pushoff.PushoffProblem`; used by every solver)."""
+    f, inputs, body = problem.formulation, problem.inputs, problem.body
+    terms = obj.evaluate(x, inputs, body, formulation=f)
     coefs, t_c = ritz.unpack(x)
     return PushoffResult(
         x=np.array(x, dtype=float), coefs=coefs, t_c=float(t_c),
-        table=table_iv7(x, inputs, body, formulation=formulation), terms=terms,
-        j_full=float(terms.j), j_penalties=float(terms.penalties), formulation=formulation,
-        objective=objective, method=method, runs=tuple(runs), nfev=int(nfev),
-        wall_time=float(wall), start=start,
+        table=table_iv7(x, inputs, body, formulation=f), terms=terms,
+        j_full=float(terms.j), j_penalties=float(terms.penalties), formulation=f,
+        objective=problem.objective, method=method, runs=tuple(runs), nfev=int(nfev),
+        wall_time=float(wall), start=start, problem=problem,
     )  # fmt: skip
 
 

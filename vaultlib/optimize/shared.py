@@ -9,8 +9,10 @@ directory, which ``tools/execute_chapters.py`` deletes before each run: a result
 outlives the run that computed it, so a change of code or data cannot meet a stale one.
 Without the variable (a chapter opened in Jupyter, a script) it is :func:`multistart` itself.
 
-The file's name is a SHA-256 of the arguments (pickled: bounds, inputs and body included) and
-of the source of ``vaultlib``: another argument, another body or another code is another file.
+The file's name is a SHA-256 of the arguments (the problem by its
+:meth:`~vaultlib.optimize.pushoff.PushoffProblem.digest`: body, bounds, inputs, reading and
+objective) and of the source of ``vaultlib``: another argument, another body or another code is
+another file.
 The search is deterministic, so a result read from the file is the one the call would compute.
 """
 
@@ -24,6 +26,7 @@ import tempfile
 from pathlib import Path
 
 from vaultlib.optimize.multistart import MultistartResult, multistart
+from vaultlib.optimize.pushoff import as_problem
 
 __all__ = ["SHARED_ENV", "shared_multistart", "shared_key"]
 
@@ -41,28 +44,35 @@ def _source_digest() -> bytes:
     return h.digest()
 
 
-def shared_key(formulation: str, **kwargs) -> str:
+def shared_key(formulation, **kwargs) -> str:
     """The file name of a search: a SHA-256 of its arguments and of ``vaultlib``'s source.
 
     The arguments are those :func:`~vaultlib.optimize.multistart` receives, defaults filled
-    in (``objective="full"`` and no ``objective`` are one search); ``jobs`` (the number of
-    worker processes) is left out: it does not change the result.
+    in and the problem resolved (``"physical"`` and ``PushoffProblem.thesis()`` are one search,
+    and so are ``objective="full"`` and no ``objective``); ``jobs`` (the number of worker
+    processes) and ``progress`` are left out: they do not change the result.
     """
     bound = _SIGNATURE.bind(formulation, **kwargs)
     bound.apply_defaults()
-    args = {k: v for k, v in sorted(bound.arguments.items()) if k != "jobs"}
+    args = dict(bound.arguments)
+    problem = as_problem(args.pop("problem"), objective=args.pop("objective"),
+                         bounds=args.pop("bounds"), inputs=args.pop("inputs"),
+                         body=args.pop("body"))  # fmt: skip
+    args = {k: v for k, v in sorted(args.items()) if k not in ("jobs", "progress")}
+    args["problem"] = problem.digest()
     h = hashlib.sha256(_source_digest())
     h.update(pickle.dumps(args, protocol=5))
     return f"multistart-{h.hexdigest()[:32]}.pickle"
 
 
-def shared_multistart(formulation: str, **kwargs) -> MultistartResult:
+def shared_multistart(formulation, **kwargs) -> MultistartResult:
     """:func:`~vaultlib.optimize.multistart` run once per book build (see the module).
 
     Parameters
     ----------
-    formulation : str
-        ``"as_printed"`` or ``"physical"``.
+    formulation : PushoffProblem or str
+        The problem, or ``"as_printed"`` / ``"physical"`` (the thesis's problem in that
+        reading).
     **kwargs
         Keyword arguments of :func:`~vaultlib.optimize.multistart`.
 

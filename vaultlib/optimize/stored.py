@@ -24,7 +24,6 @@ data's gymnast): the optimum of a user's trials is the one their build's search 
 from __future__ import annotations
 
 import json
-import pickle
 import sys
 from dataclasses import replace
 from pathlib import Path
@@ -33,7 +32,6 @@ import numpy as np
 
 from vaultlib.optimize import implicit, ritz
 from vaultlib.optimize import objective as obj
-from vaultlib.optimize.implicit import ProblemBounds
 from vaultlib.optimize.limits import polished_point
 from vaultlib.optimize.multistart import MultistartResult
 from vaultlib.optimize.problem import make_result
@@ -52,19 +50,8 @@ def store_path(formulation: str, *, folder: Path | None = None) -> Path:
     return (STORE_DIR if folder is None else Path(folder)) / f"{formulation}.json"
 
 
-def _same(a, b) -> bool:
-    """Equal values (arrays included: compared by their pickled bytes)."""
-    return pickle.dumps(a, protocol=5) == pickle.dumps(b, protocol=5)
-
-
 def _is_thesis_problem(search: MultistartResult) -> bool:
-    p = search.problem
-    return (
-        p.objective == SEARCH["objective"]
-        and (p.inputs is None or _same(p.inputs, obj.PushoffInputs.thesis()))
-        and (p.body is None or _same(p.body, obj._default_body()))
-        and _same(p.bounds, ProblemBounds.thesis())
-    )
+    return search.problem.is_thesis and search.problem.objective == SEARCH["objective"]
 
 
 def write(search: MultistartResult, *, folder: Path | None = None) -> Path:
@@ -90,7 +77,7 @@ def write(search: MultistartResult, *, folder: Path | None = None) -> Path:
                          "is stored")  # fmt: skip
     p, z = polished_point(search)
     x = p.point(z)
-    terms = obj.evaluate(x, p.inputs, p.body, formulation=p.formulation)
+    terms = obj.evaluate(x, p.inputs, p.body, formulation=p.formulation)  # p: the smooth problem
     path = store_path(p.formulation, folder=folder)
     path.parent.mkdir(parents=True, exist_ok=True)
     record = {
@@ -155,11 +142,8 @@ def stored_optimum(search: MultistartResult, *, folder: Path | None = None) -> M
         raise ValueError(f"{path}: the stored point violates " + "; ".join(bad)
                          + f"; `{COMMAND}` rewrites it")  # fmt: skip
     best = search.best
-    result = make_result(
-        x, runs=best.runs, nfev=best.nfev, wall=best.wall_time, start=best.start,
-        method="stored optimum", formulation=p.formulation, objective=p.objective,
-        inputs=p.inputs, body=p.body,
-    )  # fmt: skip
+    result = make_result(x, runs=best.runs, nfev=best.nfev, wall=best.wall_time,
+                         start=best.start, method="stored optimum", problem=p)  # fmt: skip
     tol = REPRODUCE_RTOL * max(1.0, abs(result.j_full))
     for what, j in (("the J it was stored with", j_stored), ("this build's best J", best.j_full)):
         if abs(result.j_full - j) > tol:

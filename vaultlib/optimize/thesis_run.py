@@ -21,6 +21,7 @@ from vaultlib.optimize import objective as obj
 from vaultlib.optimize import ritz
 from vaultlib.optimize.implicit import ProblemBounds
 from vaultlib.optimize.problem import PushoffResult, make_result, prepare
+from vaultlib.optimize.pushoff import as_problem
 from vaultlib.optimize.starts import StartPoint, spread_complex
 
 INITIAL = ("box", "spread")
@@ -30,11 +31,11 @@ __all__ = ["INITIAL", "MAXITER", "reproduce_thesis"]
 
 
 def reproduce_thesis(
-    formulation: str = "as_printed",
+    problem="as_printed",
     *,
     seed: int = 0,
     progress: bool = False,
-    objective: str = "full",
+    objective: str | None = None,
     start: StartPoint | None = None,
     bounds: ProblemBounds | None = None,
     inputs: obj.PushoffInputs | None = None,
@@ -48,20 +49,23 @@ def reproduce_thesis(
 
     Parameters
     ----------
-    formulation : {"as_printed", "physical"}
-        Reading of the impulse equations (:mod:`vaultlib.optimize.objective`).
+    problem : PushoffProblem or {"as_printed", "physical"}
+        The problem (:class:`vaultlib.optimize.pushoff.PushoffProblem`), or a reading of the
+        impulse equations, which means the thesis's problem in that reading
+        (:func:`vaultlib.optimize.pushoff.as_problem`).
     seed : int, keyword-only
         Seed; run i uses the i-th child of ``numpy.random.SeedSequence(seed)``.
     progress : bool, keyword-only
         Print a line every 100 iterations and one per run.
     objective : {"full", "penalties"}, keyword-only
-        Eq 34 as printed, or its penalties only (the quantity the thesis reported).
+        Eq 34 as printed, or its penalties only (the quantity the thesis reported); default
+        the problem's (``"full"`` for a reading).
     start : StartPoint, optional
         Default: :func:`vaultlib.optimize.starts.feasible_start` at the largest t_c (the thesis
         started from the trial with the longest contact). A start violating a bound raises
         ValueError.
     bounds, inputs, body : optional
-        Default: Tables IV.4-IV.6 and the thesis's body model.
+        With a reading only: in place of Tables IV.4-IV.6 and the thesis's body model.
     runs : int, keyword-only
         Number of successive runs (3 in the thesis).
     maxiter : int, keyword-only
@@ -84,19 +88,19 @@ def reproduce_thesis(
     """
     if initial not in INITIAL:
         raise ValueError(f"initial must be one of {INITIAL}, got {initial!r}")
+    pp = as_problem(problem, objective=objective, bounds=bounds, inputs=inputs, body=body)
     b, start, x0, (fun, cons, sc) = prepare(
-        bounds, start, formulation=formulation, objective=objective, inputs=inputs, body=body
-    )
+        pp.bounds, start, formulation=pp.formulation, objective=pp.objective, inputs=pp.inputs,
+        body=pp.body,
+    )  # fmt: skip
     children = np.random.SeedSequence(seed).spawn(int(runs))
     z = sc.to_z(x0)
     t0 = time.perf_counter()
     with threadpool_limits(limits=1, user_api="blas"):  # tiny products: threads only wait
         results, nfev, z = _runs(fun, cons, sc, b, z, children, initial, beta, maxiter, progress)
     wall = time.perf_counter() - t0
-    return make_result(
-        sc.to_x(z), runs=results, nfev=nfev, wall=wall, start=start, method="complex",
-        formulation=formulation, objective=objective, inputs=inputs, body=body,
-    )  # fmt: skip
+    return make_result(sc.to_x(z), runs=results, nfev=nfev, wall=wall, start=start,
+                       method="complex", problem=pp)  # fmt: skip
 
 
 def _runs(fun, cons, sc, b, z, children, initial, beta, maxiter, progress):
