@@ -40,6 +40,10 @@ if mode == "fail":
     sys.exit(1)
 if mode == "nothing":
     import shutil; shutil.rmtree(html); sys.exit(2)
+for doc, seconds in (("notebooks/00_body_model", 11.7), ("notebooks/01_assessment", 20.52)):
+    print(f"\x1b[01mreading sources... \x1b[39;49;00m[ 50%] {{doc}}")
+    print("Executing notebook using local CWD [mystnb]")
+    print(f"Executed notebook in {{seconds:.2f}} seconds [mystnb]")
 print("build succeeded.")
 """
 
@@ -66,7 +70,12 @@ def test_book_builds_into_data_book_and_prints_its_index(trials, tmp_path, monke
     assert cli.main(["book", "--data", str(trials)]) == 0
     out, err = capsys.readouterr()
     index = trials.resolve() / "_book" / "index.html"
-    assert f"book: {index}" in out and "build succeeded." in err  # the build's log: stderr
+    assert f"book: {index}" in out
+    # one line a chapter on the terminal; the whole log in _book/build.log
+    assert err.splitlines() == ["book: notebooks/00_body_model executed (12 s)",
+                                "book: notebooks/01_assessment executed (21 s)"]  # fmt: skip
+    log = (index.parent / bookbuild.LOG_NAME).read_text()
+    assert "build succeeded." in log and "Executing notebook using local CWD" in log
     assert index.read_text() == f"data={trials.resolve()}"  # VAULTBOOK_DATA reached the build
     assert (index.parent / bookbuild.MARKER).is_file()
     assert sorted(p.name for p in trials.iterdir()) == ["_book", "trial1.csv", "trial1.json"]
@@ -120,8 +129,10 @@ def test_failed_chapters_give_one_line_each_and_exit_1(trials, tmp_path, monkeyp
         "error: notebooks/01_assessment: a cell printed on stderr (stderr was found in the "
         "cell outputs of cell 8)",
         f"error: notebooks/03_smoothing: stopped: KeyError: 'spectrum' (traceback: {log})",
-        f"error: 2 page(s) failed; the rest of the book is in {book}",
+        f"error: 2 page(s) failed; the rest of the book is in {book}, the build's whole log "
+        f"in {book / bookbuild.LOG_NAME}",
     ]
+    assert "No key 'x' found" in (book / bookbuild.LOG_NAME).read_text()
     assert f"book: {book / 'index.html'}" in out and log.is_file()  # the pages that built
 
 
@@ -129,8 +140,13 @@ def test_a_build_that_writes_nothing_is_an_error(trials, tmp_path, monkeypatch, 
     fake_jupyter_book(tmp_path, monkeypatch, mode="nothing")
     assert cli.main(["book", "--data", str(trials)]) == 1
     err = capsys.readouterr().err
-    assert "exited with code 2 and wrote no book" in err
-    assert sorted(p.name for p in trials.iterdir()) == ["trial1.csv", "trial1.json"]  # no stage
+    book = trials.resolve() / "_book"
+    assert f"exited with code 2 and wrote no book; its log is {book / bookbuild.LOG_NAME}" in err
+    # no stage left behind: only the log, in a folder the next build may replace
+    assert sorted(p.name for p in trials.iterdir()) == ["_book", "trial1.csv", "trial1.json"]
+    assert sorted(p.name for p in book.iterdir()) == sorted([bookbuild.MARKER, bookbuild.LOG_NAME])
+    fake_jupyter_book(tmp_path, monkeypatch)
+    assert cli.main(["book", "--data", str(trials)]) == 0  # the log's folder is replaced
 
 
 def test_jupyter_book_must_be_in_this_environment(monkeypatch, tmp_path):

@@ -15,6 +15,10 @@ of the build is an error (``-W``, as ``make book``), with ``--keep-going`` so ev
 runs; :func:`chapter_failures` turns the build's log into one line per failed
 page: the exception that stopped a chapter (from its traceback file in ``OUT/reports``), a
 cell that printed on stderr, or the first other warning.
+
+The build is quiet: its whole log goes to ``OUT/build.log`` (:data:`LOG_NAME`, kept also when
+the build wrote no book), and the terminal gets one line per executed chapter
+(:func:`progress_line`).
 """
 
 from __future__ import annotations
@@ -34,6 +38,10 @@ from vaultlib.optimize.shared import SHARED_ENV
 
 REPO = Path(__file__).resolve().parent.parent
 MARKER = ".vaultbook-book"  # written into OUT: a folder build_book may replace
+LOG_NAME = "build.log"  # the whole jupyter-book log, in OUT
+_READING = re.compile(r"reading sources\.\.\. \[\s*\d+%\] (?P<doc>\S+)")
+_ANSI = re.compile(r"\x1b\[[0-9;]*m")
+_EXECUTED = re.compile(r"Executed notebook in (?P<s>[\d.]+) seconds")
 EXECUTED_VAR = "VAULTBOOK_EXECUTED"  # make's pre-executed chapters (book/_ext): never used here
 # The chapters' kernels use one BLAS thread: a threaded product rounds differently with the
 # number of threads (chapter 4's glued match of Table IV.7 moved by 2e-12 between one and two
@@ -96,6 +104,11 @@ class BookBuild:
     failures: tuple[PageFailure, ...]
     returncode: int
     seconds: float
+
+    @property
+    def log(self) -> Path:
+        """The build's whole log, ``out/build.log``."""
+        return self.out / LOG_NAME
 
     @property
     def index(self) -> Path:
@@ -223,6 +236,20 @@ def _install(html: Path, out: Path, data: Path) -> None:
     html.rename(out)
 
 
+def progress_line(line: str, state: dict) -> str | None:
+    """The terminal's line for one line of the build's log, or None.
+
+    ``state`` remembers the page being read; a myst-nb "Executed notebook in N seconds" then
+    gives ``"book: notebooks/NN_name executed (N s)"``.
+    """
+    line = _ANSI.sub("", line)  # Sphinx colours its log
+    if m := _READING.search(line):
+        state["doc"] = m["doc"]
+    elif (m := _EXECUTED.search(line)) and state.get("doc"):
+        return f"book: {state['doc']} executed ({float(m['s']):.0f} s)"
+    return None
+
+
 def build_book(data, out=None, *, repo: Path = REPO, command=None, echo=None) -> BookBuild:
     """Build the whole book on the trials of ``data`` into ``out``.
 
@@ -239,7 +266,8 @@ def build_book(data, out=None, *, repo: Path = REPO, command=None, echo=None) ->
     command : list of str, optional, keyword-only
         The program to run instead of this environment's ``jupyter-book`` (tests).
     echo : file-like, optional, keyword-only
-        Where the build's progress goes, line by line (default ``sys.stderr``).
+        Where the build's progress goes, one line per executed chapter (default
+        ``sys.stderr``); the whole log goes to ``out/build.log``.
 
     Returns
     -------
@@ -270,19 +298,24 @@ def build_book(data, out=None, *, repo: Path = REPO, command=None, echo=None) ->
     start = time.perf_counter()
     try:
         cmd = build_command(stage, repo=repo, command=command)
-        lines = []
+        lines, state = [], {}
         pipe = dict(stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, errors="replace")
         with subprocess.Popen(cmd, cwd=repo, env=env, **pipe) as proc:
             for line in proc.stdout:
                 lines.append(line)
-                echo.write(line)
-                echo.flush()
+                if (shown := progress_line(line, state)) is not None:
+                    echo.write(shown + "\n")
+                    echo.flush()
         html = stage / "_build" / "html"
         if not (html / "index.html").is_file():
+            out.mkdir(parents=True, exist_ok=True)  # a folder of this module's: the log only
+            (out / MARKER).write_text(f"vaultbook book (failed) on {data}\n")
+            (out / LOG_NAME).write_text("".join(lines))
             raise RuntimeError(
                 f"jupyter-book build exited with code {proc.returncode} and wrote no book; "
-                "see its output above"
+                f"its log is {out / LOG_NAME}"
             )
+        (html / LOG_NAME).write_text("".join(lines))
         failures = chapter_failures(lines, html, repo=repo)
         if proc.returncode != 0 and not failures:
             code = f"jupyter-book exited with code {proc.returncode}"

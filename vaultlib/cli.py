@@ -337,8 +337,8 @@ def _book(data: Path, output: Path | None) -> int:
         print(f"error: {failure}", file=sys.stderr)
     print(f"book: {result.index} (built in {result.seconds:.0f} s)")
     if not result.ok:
-        print(f"error: {len(result.failures)} page(s) failed; the rest of the book is in {out}",
-              file=sys.stderr)  # fmt: skip
+        print(f"error: {len(result.failures)} page(s) failed; the rest of the book is in {out}, "
+              f"the build's whole log in {result.log}", file=sys.stderr)  # fmt: skip
         return 1
     return 0
 
