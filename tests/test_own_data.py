@@ -26,6 +26,7 @@ from PIL import Image
 from vaultlib import assessment, cli, film
 
 ROOT = Path(__file__).resolve().parents[1]
+DEFAULT_TRIALS = ROOT / "data" / "trials"
 CHAPTERS = sorted(p.stem for p in (ROOT / "notebooks").glob("*.md"))
 EXECUTED_PAGES = [f"notebooks/{c}" for c in CHAPTERS]
 # Sentences written for the default data (or for known truth) only: none may reach a book
@@ -44,8 +45,8 @@ DEFAULT_ONLY = (
     "the forearm over-counts by",
     "This is the thesis's observation that the predicted performance",
     "as the thesis found (larger take-off velocities",
-    "Leave the horse going up faster",
-    "Each cue is a difference between the optimum and",
+    "What the simulated vault adds to them, on the default data",
+    "On the default data the book's headline optimum stays the thesis's problem's",
 )
 NAN = re.compile(r"(?<![\w.])nan(?![\w])", re.IGNORECASE)
 DEFAULT_NAMES = re.compile(r"\btrial[123]\b")
@@ -194,7 +195,8 @@ def tutorial_commands() -> list[tuple[str, list[str]]]:
 
 def _normal(line: str, home: Path) -> str:
     line = line.replace("/home/you", str(home))
-    return re.sub(r"\s+", " ", re.sub(r" \(built in \d+ s\)$", "", line)).strip()
+    line = re.sub(r" \((built in )?\d+ s\)$", "", line)  # times vary from run to run
+    return re.sub(r"\s+", " ", line).strip()
 
 
 def run_tutorial(tmp_path, monkeypatch, capsys, *, build: bool) -> None:
@@ -311,3 +313,70 @@ def test_two_trials_of_another_gymnast_build_the_whole_book(tmp_path, capsys):
     assert not problems, "\n".join(problems)
     ch4 = visible_text(out / "notebooks" / "04_optimization.html")
     assert "With 2 trials, fewer than the thesis's 3" in ch4
+    # the optimum, its simulation and the cues are this gymnast's (57.5 kg), not the thesis's
+    ch5 = visible_text(out / "notebooks" / "05_simulation.html")
+    assert "the optimum of this gymnast's own problem" in ch5 and "(57.5 kg)" in ch5
+    summary = visible_text(out / "notebooks" / "summary.html")
+    assert "The optimum below is your gymnast's" in summary
+    assert "default data only" not in summary and "still the thesis" not in summary
+
+
+def _stored_output(chapter: str, needle: str) -> str:
+    """The text/html (or text/markdown, or glued text) output of the stored chapter's cell
+    whose source contains ``needle``, or of the glued value named ``needle``."""
+    import json
+
+    nb = json.loads((ROOT / "notebooks" / f"{chapter}.ipynb").read_text())
+    for cell in nb["cells"]:
+        for out in cell.get("outputs", []):
+            data = out.get("data", {})
+            name = out.get("metadata", {}).get("scrapbook", {}).get("name")
+            if name == needle:
+                text = data.get("application/papermill.record/text/markdown") or data.get(
+                    "application/papermill.record/text/plain"
+                )
+                return "".join(text) if isinstance(text, list) else text
+            if needle in "".join(cell.get("source", "")) and "text/html" in data:
+                return "".join(data["text/html"])
+    raise AssertionError(f"{chapter}: no output for {needle!r}")
+
+
+def _same_as_shown(a: str, b: str) -> str | None:
+    """None if two texts read the same, every number equal or one unit of its last shown digit
+    apart (the book's reproducibility rule, tools/nbval_numbers.py)."""
+    from scripts import load_script
+
+    return load_script("tools/nbval_numbers.py").compare_texts(a, b)
+
+
+@pytest.mark.slow
+def test_the_default_trials_without_their_truth_are_optimized_like_any_gymnast(tmp_path, capsys):
+    """The same path for everyone: the three default trials, their truth files removed, give a
+    book whose headline optimum is the default book's `from_trials` optimum (chapter 4's table of
+    that gymnast's optimum, and its J) and whose cues are the same sentences."""
+    data = tmp_path / "trials"
+    data.mkdir()
+    for f in sorted(DEFAULT_TRIALS.glob("*.csv")) + sorted(DEFAULT_TRIALS.glob("*.json")):
+        shutil.copy(f, data / f.name)  # truth/ left behind
+    out = tmp_path / "book"
+    code = cli.main(["book", "--data", str(data), "-o", str(out)])
+    stdout, stderr = capsys.readouterr()
+    assert code == 0, f"{stdout}\n{stderr[-3000:]}"
+    ch4 = (out / "notebooks" / "04_optimization.html").read_text()
+    # the take-off table of the gymnast's own problem: the default book's stored one
+    stored = _stored_output("04_optimization", 'keys = ["HCMTO", "VVTO", "HVTO", "AHD"')
+    table = re.search(r"<table[^>]*>.*?</table>", stored, re.S)[0]
+    built = re.search(r'<table id="' + re.search(r'id="(T_t\w+)"', table)[1] + r'".*?</table>',
+                      ch4, re.S)  # fmt: skip
+    assert built, "the built chapter 4 has no table with the stored table's id (its content)"
+    assert _same_as_shown(table, built[0]) is None, _same_as_shown(table, built[0])
+    j = float(_stored_output("04_optimization", "own_best_physical"))
+    text = visible_text(out / "notebooks" / "04_optimization.html")
+    shown = re.search(r"The best value of this gymnast's problem is \S*J\S* = (\S+) \(physical",
+                      text)  # fmt: skip
+    assert shown and _same_as_shown(f"{j:.4f}", shown[1].replace("\u2212", "-")) is None
+    # the headline is that problem: chapter 5 and the summary give its cues, word for word
+    cues_md = _stored_output("04_optimization", "own_cues_md")
+    summary = visible_text(out / "notebooks" / "summary.html")
+    for line in filter(None, (re.sub(r"^\d+\. ", "", s).strip() for s in cues_md.splitlines())):
+        assert line.rstrip(".") in summary, f"summary lacks the cue {line!r}"
