@@ -64,9 +64,15 @@ def test_a_flat_direction_is_never_a_cue():
     assert not t.loc["AMPSF", "given"] and "flat along it" in t.loc["AMPSF", "text"]
 
 
-def test_the_angular_momentum_inside_its_band_is_flat():
+def test_the_angular_momentum_is_flat_unless_its_penalty_binds():
+    from dataclasses import replace
+
     from vaultlib import optimize
 
     r = optimize.multistart("physical", starts=2, maxiter=5).best
-    inside = r.problem.inputs.am_l < r.terms.am < r.problem.inputs.am_u
-    assert cues.flat_directions(r) == (frozenset({"AMPSF"}) if inside else frozenset())
+    inside = replace(r, terms=replace(r.terms, p_am=0.0))  # inside its band, or at an edge
+    assert cues.flat_directions(inside) == frozenset({"AMPSF"})
+    at_edge = replace(r, terms=replace(r.terms, p_am=1e-15))  # an edge reached to round-off
+    assert cues.flat_directions(at_edge) == frozenset({"AMPSF"})
+    beyond = replace(r, terms=replace(r.terms, p_am=0.25))  # 0.5 kg m^2/s past the band
+    assert cues.flat_directions(beyond) == frozenset()

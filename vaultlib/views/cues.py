@@ -19,9 +19,19 @@ import pandas as pd
 
 from vaultlib.views import decide
 
-__all__ = ["EVIDENCE", "CUES", "Cue", "cues", "cue_text", "film_spread", "flat_directions"]
+__all__ = [
+    "EVIDENCE",
+    "FLAT_PENALTY",
+    "CUES",
+    "Cue",
+    "cues",
+    "cue_text",
+    "film_spread",
+    "flat_directions",
+]
 
 EVIDENCE = 2.0  # a change must exceed this many standard deviations of the film's value
+FLAT_PENALTY = 1e-8  # J: P(AM) at or below this, the angular momentum is a flat direction
 
 
 @dataclass(frozen=True)
@@ -63,15 +73,14 @@ def film_spread(trial, *, n: int = 200, seed: int = 0) -> pd.Series:
 def flat_directions(result) -> frozenset[str]:
     """The cue variables along which the optimum ``result`` (a PushoffResult) is flat.
 
-    The angular momentum is penalized only outside its band (eq 32): strictly inside it (with
-    the margin of :mod:`vaultlib.views.decide`), J does not change with it, and the value at the
-    optimum is one of many equally good ones, so it is no cue.
+    The angular momentum enters eq 34 only through its penalty (eq 32), which is zero inside
+    its band and at its edges: there J does not change when the angular momentum moves into the
+    band, so the optimum's value is one of many equally good ones and no cue. Only a penalty
+    that binds (P(AM) above :data:`FLAT_PENALTY`, an excess beyond the band of 1e-4 kg m^2/s or
+    more; a search ends either near zero or well above) makes the angular momentum a
+    determined quantity.
     """
-    inputs, am = result.problem.inputs, float(result.terms.am)
-    inside = decide.above(am, inputs.am_l, what="AM above the band's lower edge") and decide.above(
-        inputs.am_u, am, what="AM below the band's upper edge"
-    )
-    return frozenset({"AMPSF"} if inside else ())
+    return frozenset({"AMPSF"} if float(result.terms.p_am) <= FLAT_PENALTY else ())
 
 
 def cues(optimum: pd.Series, film: pd.Series, spread: pd.Series, *,
