@@ -294,6 +294,16 @@ def test_the_tutorial_builds_the_whole_book_on_the_example(tmp_path, monkeypatch
     }
     for chapter, phrase in promised.items():
         assert phrase in visible_text(book / "notebooks" / f"{chapter}.html"), (chapter, phrase)
+    assert_limits_text_agrees_with_table(book)
+
+
+def assert_limits_text_agrees_with_table(book: Path) -> None:
+    """Chapter 4's limits sentence and its table name the same bounds of the gymnast's own."""
+    text = visible_text(book / "notebooks" / "04_optimization.html")
+    section = text.rsplit("What limits the optimum", 1)[1]  # the heading, after the page's TOC
+    own_rows = re.findall(r"Table IV\.[45], (?:position|velocity|acceleration|t_c|x\d)", section)
+    said_none = "None of the gymnast's own bounds (Tables IV.4 and IV.5, the contact time) is"
+    assert (said_none in section) == (not own_rows), (said_none in section, own_rows)
 
 
 @pytest.mark.slow
@@ -313,6 +323,7 @@ def test_two_trials_of_another_gymnast_build_the_whole_book(tmp_path, capsys):
     assert not problems, "\n".join(problems)
     ch4 = visible_text(out / "notebooks" / "04_optimization.html")
     assert "With 2 trials, fewer than the thesis's 3" in ch4
+    assert_limits_text_agrees_with_table(out)
     # the optimum, its simulation and the cues are this gymnast's (57.5 kg), not the thesis's
     ch5 = visible_text(out / "notebooks" / "05_simulation.html")
     assert "the optimum of this gymnast's own problem" in ch5 and "(57.5 kg)" in ch5

@@ -9,7 +9,7 @@ from vaultlib.synthetic import data_tags
 def test_the_default_data_have_truth_and_are_the_reconstruction():
     trials, truths = film.load_trials(), film.load_truths()
     assert data_tags(trials, truths) == {"truth", "default_data"}
-    assert data_tags(trials, {}) == {"default_data"}  # no truth: the truth sections go
+    assert data_tags(trials, {}) == set()  # no truth: a user's film like any other
     partial = {k: v for k, v in truths.items() if k != trials[0].name}
     assert "truth" not in data_tags(trials, partial)  # every trial needs its truth
     assert data_tags([], {}) == set()

@@ -237,15 +237,17 @@ def data_tags(trials, truths) -> frozenset[str]:
     ``"truth"`` when every trial has its noise-free truth (the sections that measure errors
     against truth apply); ``"default_data"`` when the trials are this package's
     reconstruction of the thesis's trials (synthetic, with their ``reconstruction`` metadata,
-    as in ``data/trials/``: the sentences written about it apply). A user's own film has
-    neither.
+    as in ``data/trials/``) *with* their truth: the sentences written about it apply, and the
+    book's headline optimum is the thesis's problem. The same trials copied without their
+    ``truth/`` folder are a user's film like any other (the book then optimizes their own
+    problem, as it would anyone's). A user's own film has neither tag.
     """
     trials = list(trials)
     tags = set()
     if trials and all(t.name in truths for t in trials):
         tags.add("truth")
-    if trials and all(t.meta.get("synthetic") is True and "reconstruction" in t.meta
-                      and t.name in TRIALS for t in trials):  # fmt: skip
+    if "truth" in tags and all(t.meta.get("synthetic") is True and "reconstruction" in t.meta
+                               and t.name in TRIALS for t in trials):  # fmt: skip
         tags.add("default_data")
     return frozenset(tags)
 
