@@ -27,6 +27,9 @@ def test_changes_beyond_twice_the_spread_are_cues_in_the_right_direction():
         "Not given as cues: AMPSF (the optimum differs from the film by 0.4 "
         "kg m²/s, within 2 times the film's spread (± 0.5 kg m²/s))."
     )
+    inline = cues.cue_text(t, inline=True)
+    assert inline.startswith("(1) Leave the horse going up faster") and "; (3) Leave from" in inline
+    assert "\n" not in inline and inline.endswith(text.splitlines()[-1])
 
 
 def test_more_spin_is_a_more_negative_momentum():

@@ -142,16 +142,23 @@ def cues(optimum: pd.Series, film: pd.Series, spread: pd.Series, *,
     return pd.DataFrame.from_dict(rows, orient="index")
 
 
-def cue_text(table: pd.DataFrame) -> str:
+def cue_text(table: pd.DataFrame, *, inline: bool = False) -> str:
     """The given cues of :func:`cues` as a numbered Markdown list, then one sentence naming
-    those the evidence does not support (or saying that none is given)."""
+    those the evidence does not support (or saying that none is given).
+
+    ``inline=True`` gives the same sentences as one paragraph, "(1) ...; (2) ....", for a page
+    that pastes text from another page (``{glue:text}`` cannot paste a Markdown list there).
+    """
     given = table[table["given"].astype(bool)]
-    lines = [f"{i}. {t}." for i, t in enumerate(given["text"], start=1)]
     held = table.index[~table["given"].astype(bool)]
-    if len(held):
-        lines.append("")
-        reasons = "; ".join(f"{v} ({table.loc[v, 'text'].split(': ', 1)[1]})" for v in held)
-        lines.append(f"Not given as cues: {reasons}.")
+    reasons = "; ".join(f"{v} ({table.loc[v, 'text'].split(': ', 1)[1]})" for v in held)
+    tail = [f"Not given as cues: {reasons}."] if len(held) else []
     if not len(given):
-        lines.insert(0, "No change of the take-off exceeds the film's spread enough to be a cue.")
-    return "\n".join(lines)
+        head = ["No change of the take-off exceeds the film's spread enough to be a cue."]
+    elif inline:
+        head = ["; ".join(f"({i}) {t}" for i, t in enumerate(given["text"], start=1)) + "."]
+    else:
+        head = [f"{i}. {t}." for i, t in enumerate(given["text"], start=1)]
+    if inline:
+        return " ".join(head + tail)
+    return "\n".join(head + ([""] + tail if tail else []))
