@@ -300,7 +300,7 @@ def test_the_tutorial_builds_the_whole_book_on_the_example(tmp_path, monkeypatch
 def assert_limits_text_agrees_with_table(book: Path) -> None:
     """Chapter 4's limits sentence and its table name the same bounds of the gymnast's own."""
     text = visible_text(book / "notebooks" / "04_optimization.html")
-    section = text.rsplit("What limits the optimum", 1)[1]  # the heading, after the page's TOC
+    section = text[text.index("The thesis stops at the optimum. A coach asks") :]  # its start
     own_rows = re.findall(r"Table IV\.[45], (?:position|velocity|acceleration|t_c|x\d)", section)
     said_none = "None of the gymnast's own bounds (Tables IV.4 and IV.5, the contact time) is"
     assert (said_none in section) == (not own_rows), (said_none in section, own_rows)
@@ -326,7 +326,7 @@ def test_two_trials_of_another_gymnast_build_the_whole_book(tmp_path, capsys):
     assert_limits_text_agrees_with_table(out)
     # the optimum, its simulation and the cues are this gymnast's (57.5 kg), not the thesis's
     ch5 = visible_text(out / "notebooks" / "05_simulation.html")
-    assert "the optimum of this gymnast's own problem" in ch5 and "(57.5 kg)" in ch5
+    assert "the optimum of this gymnast's own problem" in ch5 and "57.5 kg)" in ch5
     summary = visible_text(out / "notebooks" / "summary.html")
     assert "The optimum below is your gymnast's" in summary
     assert "default data only" not in summary and "still the thesis" not in summary
