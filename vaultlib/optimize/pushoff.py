@@ -57,17 +57,6 @@ def _feed(h, value) -> None:
         h.update(repr(value).encode())
 
 
-def _same(a, b) -> bool:
-    """Equal values, field by field: dataclasses, arrays (shape and every value), sequences."""
-    if is_dataclass(a) and type(a) is type(b):
-        return all(_same(getattr(a, f.name), getattr(b, f.name)) for f in fields(a))
-    if isinstance(a, np.ndarray) or isinstance(b, np.ndarray):
-        return np.shape(a) == np.shape(b) and bool(np.array_equal(a, b))
-    if isinstance(a, tuple | list) and isinstance(b, tuple | list):
-        return len(a) == len(b) and all(_same(x, y) for x, y in zip(a, b, strict=True))
-    return bool(a == b)
-
-
 @dataclass(frozen=True, eq=False)
 class PushoffProblem:
     """The optimization of one gymnast's push-off (see the module).
@@ -164,17 +153,20 @@ class PushoffProblem:
     @property
     def is_thesis(self) -> bool:
         """Whether this is the thesis's own problem (its tables and body, any reading)."""
-        thesis = PushoffProblem.thesis()
-        parts = ("bounds", "inputs", "body")
-        return self.source == THESIS_SOURCE and all(
-            _same(getattr(self, k), getattr(thesis, k)) for k in parts
+        parts = ("body", "bounds", "inputs")
+        return self.source == THESIS_SOURCE and (
+            self._digest(parts) == PushoffProblem.thesis()._digest(parts)
         )
 
     def digest(self) -> str:
         """SHA-256 (hex) of what defines the problem: body, bounds, inputs, reading, objective,
         source and gymnast (not the derivation's tables): equal problems, equal digests."""
+        return self._digest(("body", "bounds", "inputs", "formulation", "objective", "source",
+                             "gymnast"))  # fmt: skip
+
+    def _digest(self, names) -> str:
         h = hashlib.sha256()
-        for name in ("body", "bounds", "inputs", "formulation", "objective", "source", "gymnast"):
+        for name in names:
             h.update(name.encode())
             _feed(h, getattr(self, name))
         return h.hexdigest()

@@ -36,7 +36,8 @@ from vaultlib.optimize.limits import polished_point
 from vaultlib.optimize.multistart import MultistartResult
 from vaultlib.optimize.problem import make_result
 
-__all__ = ["STORE_DIR", "SEARCH", "REPRODUCE_RTOL", "store_path", "stored_optimum", "write"]
+__all__ = ["STORE_DIR", "SEARCH", "REPRODUCE_RTOL", "is_stored", "store_path", "stored_optimum",
+           "write"]  # fmt: skip
 
 STORE_DIR = Path(__file__).resolve().parents[2] / "data" / "optimum"
 SEARCH = {"objective": "full", "starts": 32, "seed": 0}  # the search the stored point is from
@@ -50,8 +51,10 @@ def store_path(formulation: str, *, folder: Path | None = None) -> Path:
     return (STORE_DIR if folder is None else Path(folder)) / f"{formulation}.json"
 
 
-def _is_thesis_problem(search: MultistartResult) -> bool:
-    return search.problem.is_thesis and search.problem.objective == SEARCH["objective"]
+def is_stored(problem) -> bool:
+    """Whether ``problem`` (a PushoffProblem) is one this module stores an optimum of: the
+    thesis's own, with eq 34 (either reading)."""
+    return problem.is_thesis and problem.objective == SEARCH["objective"]
 
 
 def write(search: MultistartResult, *, folder: Path | None = None) -> Path:
@@ -72,7 +75,7 @@ def write(search: MultistartResult, *, folder: Path | None = None) -> Path:
         and ``x`` (43 numbers: coefficients coordinate-major, then t_c in s), floats written
         so that they read back to the same bits.
     """
-    if not _is_thesis_problem(search):
+    if not is_stored(search.problem):
         raise ValueError("write: only the thesis's problem (Tables IV.4-IV.6, its body, eq 34) "
                          "is stored")  # fmt: skip
     p, z = polished_point(search)
@@ -131,7 +134,7 @@ def stored_optimum(search: MultistartResult, *, folder: Path | None = None) -> M
         violates a bound; or its J and the search's best J differ by more than
         :data:`REPRODUCE_RTOL` (the code or the problem changed: rerun ``make optimum``).
     """
-    if not _is_thesis_problem(search):
+    if not is_stored(search.problem):
         raise ValueError("stored_optimum: the stored optimum is the thesis's problem's; this "
                          "search has other bounds, inputs, body or objective")  # fmt: skip
     p = search.problem

@@ -16,6 +16,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from vaultlib import optimize
+from vaultlib.optimize import stored
 from vaultlib.optimize.multistart import MultistartResult
 from vaultlib.optimize.pushoff import PushoffProblem
 
@@ -49,7 +50,7 @@ def headline_search(problem: PushoffProblem, *, jobs: int = 2) -> MultistartResu
     per build (:func:`vaultlib.optimize.shared_multistart`); for the thesis's problem with eq 34
     its best point is the stored optimum, checked against the search."""
     search = optimize.shared_multistart(problem, starts=STARTS, seed=SEED, jobs=jobs)
-    if problem.is_thesis and problem.objective == "full":
+    if stored.is_stored(problem):
         return optimize.stored_optimum(search)
     return search
 
