@@ -1,7 +1,8 @@
 """`vaultbook book`: where the book goes, what it refuses, its exit codes and messages.
 
-A stand-in for jupyter-book (a small script) writes the HTML folder and prints the build's
-warnings, so these tests run in seconds; tests/test_own_data.py runs the real build.
+Stand-ins for the chapters' execution (a function) and for jupyter-book (a small script, which
+writes the HTML folder and prints the build's warnings) make these tests run in seconds;
+tests/test_own_data.py runs the real build, tests/test_execute.py the real execution.
 """
 
 import shutil
@@ -12,7 +13,8 @@ from pathlib import Path
 
 import pytest
 
-from vaultlib import bookbuild, cli
+from vaultlib import bookbuild, cli, execute
+from vaultlib.optimize.shared import CACHE_ENV
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -25,27 +27,24 @@ stage = Path(sys.argv[sys.argv.index("--path-output") + 1])
 html = stage / "_build" / "html"
 (html / "reports" / "notebooks").mkdir(parents=True)
 (html / "index.html").write_text("data=" + os.environ["VAULTBOOK_DATA"])
-assert "MPLBACKEND" not in os.environ  # the kernels must draw inline
+assert "MPLBACKEND" not in os.environ
+assert Path(os.environ["VAULTBOOK_EXECUTED"]).name == "cache"  # it renders the executions
 mode = {mode!r}
 if mode == "fail":
     repo = sys.argv[2]
-    (html / "reports" / "notebooks" / "03_smoothing.err.log").write_text(
-        "\\x1b[31mKeyError\\x1b[39m                Traceback (most recent call last)\\n"
-        "Cell In[5], line 2\\n\\x1b[31mKeyError\\x1b[39m: 'spectrum'\\n")
     print(f"{{repo}}/notebooks/01_assessment.md:109: ERROR: stderr was found in the cell "
           "outputs of cell 8 [mystnb.stderr]")
-    print(f"{{repo}}/notebooks/03_smoothing.md: WARNING: Executing notebook failed: "
-          "CellExecutionError [mystnb.exec]")
     print(f"{{repo}}/notebooks/03_smoothing.md:394: WARNING: No key 'x' found [mystnb.glue]")
     sys.exit(1)
 if mode == "nothing":
     import shutil; shutil.rmtree(html); sys.exit(2)
-for doc, seconds in (("notebooks/00_body_model", 11.7), ("notebooks/01_assessment", 20.52)):
-    print(f"\x1b[01mreading sources... \x1b[39;49;00m[ 50%] {{doc}}")
-    print("Executing notebook using local CWD [mystnb]")
-    print(f"Executed notebook in {{seconds:.2f}} seconds [mystnb]")
+print("\x1b[01mreading sources... \x1b[39;49;00m[ 50%] notebooks/00_body_model")
 print("build succeeded.")
 """
+
+
+STOPPED = ("\x1b[31mKeyError\x1b[39m                Traceback (most recent call last)\n"
+           "Cell In[5], line 2\n\x1b[31mKeyError\x1b[39m: 'spectrum'\n")  # fmt: skip
 
 
 def fake_jupyter_book(tmp_path, monkeypatch, mode="ok"):
@@ -53,6 +52,23 @@ def fake_jupyter_book(tmp_path, monkeypatch, mode="ok"):
     script.write_text(FAKE.format(python=sys.executable, mode=mode))
     script.chmod(script.stat().st_mode | stat.S_IEXEC)
     monkeypatch.setattr(bookbuild, "jupyter_book", lambda: script)
+    calls = []
+
+    def run(paths, *, out, jobs, keep_going, env, report):
+        """What vaultlib.execute.run does, as far as build_book sees it."""
+        assert keep_going and jobs >= 1
+        assert [p.name for p in paths] == [p.name for p in execute.chapters([])]
+        calls.append({"out": out, "jobs": jobs, **env})
+        times = {"00_body_model.md": 11.7, "01_assessment.md": 20.52}
+        failed = {"03_smoothing.md": STOPPED} if mode == "fail" else {}
+        for name, seconds in times.items():
+            report(execute.NOTEBOOKS / name, seconds, None)
+        for name, traceback in failed.items():
+            report(execute.NOTEBOOKS / name, 3.2, traceback)
+        return execute.Execution(times, failed, 40.0)
+
+    monkeypatch.setattr(bookbuild, "execute_chapters", run)
+    return calls
 
 
 @pytest.fixture
@@ -65,17 +81,26 @@ def trials(tmp_path):
 
 
 def test_book_builds_into_data_book_and_prints_its_index(trials, tmp_path, monkeypatch, capsys):
-    fake_jupyter_book(tmp_path, monkeypatch)
+    calls = fake_jupyter_book(tmp_path, monkeypatch)
     monkeypatch.setenv("MPLBACKEND", "Agg")  # e.g. left by `vaultbook import --plot`
+    monkeypatch.setenv(CACHE_ENV, str(tmp_path / "store"))
     assert cli.main(["book", "--data", str(trials)]) == 0
     out, err = capsys.readouterr()
     index = trials.resolve() / "_book" / "index.html"
-    assert f"book: {index}" in out
+    assert out.splitlines()[-1].startswith(f"book: {index} (built in ")  # the path, last
     # one line a chapter on the terminal; the whole log in _book/build.log
-    assert err.splitlines() == ["book: notebooks/00_body_model executed (12 s)",
+    assert err.splitlines() == [f"building the book on {trials.resolve()} into {index.parent}",
+                                "book: notebooks/00_body_model executed (12 s)",
                                 "book: notebooks/01_assessment executed (21 s)"]  # fmt: skip
     log = (index.parent / bookbuild.LOG_NAME).read_text()
-    assert "build succeeded." in log and "Executing notebook using local CWD" in log
+    assert "build succeeded." in log and "notebooks/01_assessment executed (21 s)" in log
+    # the kernels: these trials, the per-version store, inline figures, no earlier executions
+    (call,) = calls
+    assert call[cli.film.ENV_VAR] == str(trials.resolve())
+    assert call[CACHE_ENV] == str(tmp_path / "store")
+    assert call["MPLBACKEND"] is None and call[bookbuild.EXECUTED_VAR] is None
+    assert call["out"].parent.name.startswith("._book-building-")  # the stage, removed after
+    assert not call["out"].exists()
     assert index.read_text() == f"data={trials.resolve()}"  # VAULTBOOK_DATA reached the build
     assert (index.parent / bookbuild.MARKER).is_file()
     assert sorted(p.name for p in trials.iterdir()) == ["_book", "trial1.csv", "trial1.json"]
@@ -124,6 +149,7 @@ def test_failed_chapters_give_one_line_each_and_exit_1(trials, tmp_path, monkeyp
     out, err = capsys.readouterr()
     book = trials.resolve() / "_book"
     log = book / "reports" / "notebooks" / "03_smoothing.err.log"
+    assert "book: notebooks/03_smoothing stopped (3 s)" in err.splitlines()
     lines = [x for x in err.splitlines() if x.startswith("error: ")]
     assert lines == [
         "error: notebooks/01_assessment: a cell printed on stderr (stderr was found in the "
@@ -132,8 +158,9 @@ def test_failed_chapters_give_one_line_each_and_exit_1(trials, tmp_path, monkeyp
         f"error: 2 page(s) failed; the rest of the book is in {book}, the build's whole log "
         f"in {book / bookbuild.LOG_NAME}",
     ]
-    assert "No key 'x' found" in (book / bookbuild.LOG_NAME).read_text()
-    assert f"book: {book / 'index.html'}" in out and log.is_file()  # the pages that built
+    whole = (book / bookbuild.LOG_NAME).read_text()
+    assert "No key 'x' found" in whole and "Cell In[5], line 2" in whole
+    assert f"book: {book / 'index.html'}" in out and log.read_text() == STOPPED
 
 
 def test_a_build_that_writes_nothing_is_an_error(trials, tmp_path, monkeypatch, capsys):

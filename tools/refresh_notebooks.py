@@ -37,7 +37,7 @@ import jupytext
 import nbformat
 from nbclient import NotebookClient
 
-from vaultlib.bookbuild import KERNEL_THREADS
+from vaultlib.execute import KERNEL_THREADS
 from vaultlib.optimize.shared import SHARED_ENV
 
 ROOT = Path(__file__).resolve().parents[1]

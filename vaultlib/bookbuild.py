@@ -9,12 +9,17 @@ installed and ``make`` is never called. The build happens in a temporary folder 
 half-written ``OUT``. ``OUT`` is replaced only if it is empty or a book this module wrote
 (it holds the file :data:`MARKER`).
 
-Every chapter is executed by the build itself (``execute_notebooks: force``; chapters that
-``make`` executed beforehand, named by ``VAULTBOOK_EXECUTED``, are never used). Every warning
-of the build is an error (``-W``, as ``make book``), with ``--keep-going`` so every chapter
-runs; :func:`chapter_failures` turns the build's log into one line per failed
-page: the exception that stopped a chapter (from its traceback file in ``OUT/reports``), a
-cell that printed on stderr, or the first other warning.
+The chapters are executed first, all of them, :func:`jobs <build_book>` at a time (two on two
+cores, like ``make book``) by :func:`vaultlib.execute.run` with ``VAULTBOOK_DATA=DIR``; then
+``jupyter-book build`` renders those executions (``VAULTBOOK_EXECUTED``, as ``make book``).
+Results that do not depend on the trials (the thesis's own Complex runs, its multistarts and
+the solver comparison of chapter 4) are kept in the per-version store of
+:mod:`vaultlib.optimize.shared` (``VAULTBOOK_CACHE``, default ``~/.cache/vaultbook``): the
+first build computes them, the next ones read them. Every warning of the build is an error
+(``-W``, as ``make book``), with ``--keep-going``; every chapter runs even when one stops.
+:func:`chapter_failures` turns the build's log into one line per failed page: the exception
+that stopped a chapter (its traceback is written to ``OUT/reports/PAGE.err.log``), a cell
+that printed on stderr, or the first other warning.
 
 The build is quiet: its whole log goes to ``OUT/build.log`` (:data:`LOG_NAME`, kept also when
 the build wrote no book), and the terminal gets one line per executed chapter
@@ -34,20 +39,14 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from vaultlib import film
-from vaultlib.optimize.shared import SHARED_ENV
+from vaultlib.execute import KERNEL_THREADS, Execution, chapters
+from vaultlib.execute import run as execute_chapters
+from vaultlib.optimize.shared import CACHE_ENV, default_cache
 
 REPO = Path(__file__).resolve().parent.parent
 MARKER = ".vaultbook-book"  # written into OUT: a folder build_book may replace
 LOG_NAME = "build.log"  # the whole jupyter-book log, in OUT
-_READING = re.compile(r"reading sources\.\.\. \[\s*\d+%\] (?P<doc>\S+)")
-_ANSI = re.compile(r"\x1b\[[0-9;]*m")
-_EXECUTED = re.compile(r"Executed notebook in (?P<s>[\d.]+) seconds")
 EXECUTED_VAR = "VAULTBOOK_EXECUTED"  # make's pre-executed chapters (book/_ext): never used here
-# The chapters' kernels use one BLAS thread: a threaded product rounds differently with the
-# number of threads (chapter 4's glued match of Table IV.7 moved by 2e-12 between one and two
-# OpenBLAS threads), so without this a book's numbers, and nbval against the stored outputs,
-# would depend on the machine's cores; the products are small, so more threads only wait.
-KERNEL_THREADS = {"OPENBLAS_NUM_THREADS": "1", "OMP_NUM_THREADS": "1", "MKL_NUM_THREADS": "1"}
 ANSI = re.compile(r"\x1b\[[0-9;]*m")
 WARNING = re.compile(
     r"^(?P<doc>\S+?\.(?:md|ipynb|rst))(?::(?P<line>\d+))?: (?:WARNING|ERROR|CRITICAL): "
@@ -236,21 +235,19 @@ def _install(html: Path, out: Path, data: Path) -> None:
     html.rename(out)
 
 
-def progress_line(line: str, state: dict) -> str | None:
-    """The terminal's line for one line of the build's log, or None.
+def progress_line(page: str, seconds: float, failure: str | None) -> str:
+    """The terminal's line for one executed chapter.
 
-    ``state`` remembers the page being read; a myst-nb "Executed notebook in N seconds" then
-    gives ``"book: notebooks/NN_name executed (N s)"``.
+    ``"book: notebooks/04_optimization executed (61 s)"``, or ``stopped`` when a cell raised.
     """
-    line = _ANSI.sub("", line)  # Sphinx colours its log
-    if m := _READING.search(line):
-        state["doc"] = m["doc"]
-    elif (m := _EXECUTED.search(line)) and state.get("doc"):
-        return f"book: {state['doc']} executed ({float(m['s']):.0f} s)"
-    return None
+    state = "executed" if failure is None else "stopped"
+    return f"book: {page} {state} ({seconds:.0f} s)"
 
 
-def build_book(data, out=None, *, repo: Path = REPO, command=None, echo=None) -> BookBuild:
+def build_book(
+    data, out=None, *, repo: Path = REPO, command=None, echo=None, jobs: int | None = None,
+    cache: Path | None = None,
+) -> BookBuild:  # fmt: skip
     """Build the whole book on the trials of ``data`` into ``out``.
 
     Parameters
@@ -268,6 +265,11 @@ def build_book(data, out=None, *, repo: Path = REPO, command=None, echo=None) ->
     echo : file-like, optional, keyword-only
         Where the build's progress goes, one line per executed chapter (default
         ``sys.stderr``); the whole log goes to ``out/build.log``.
+    jobs : int, optional, keyword-only
+        Chapters executed at once (default: one per core).
+    cache : Path, optional, keyword-only
+        The per-version store of the results that do not depend on the trials (default
+        :func:`vaultlib.optimize.shared.default_cache`).
 
     Returns
     -------
@@ -289,23 +291,39 @@ def build_book(data, out=None, *, repo: Path = REPO, command=None, echo=None) ->
     if out == data or out in data.parents:
         raise ValueError(f"output folder {out} holds the trials of {data}; choose another with -o")
     echo = sys.stderr if echo is None else echo
+    jobs = jobs or os.cpu_count() or 1
+    cache = Path(default_cache() if cache is None else cache).resolve()
     out.parent.mkdir(parents=True, exist_ok=True)
     stage = Path(tempfile.mkdtemp(prefix=f".{out.name}-building-", dir=out.parent))
-    env = {**os.environ, **KERNEL_THREADS, film.ENV_VAR: str(data)}
-    env.pop(EXECUTED_VAR, None)  # outputs executed earlier (on other data) must not be rendered
-    env.pop("MPLBACKEND", None)  # a non-inline backend (Agg) in the kernels draws no figure
-    env[SHARED_ENV] = str(stage / "shared")  # chapter 5 reads chapter 4's search, this build only
     start = time.perf_counter()
+    lines: list[str] = []
+
+    def report(path: Path, seconds: float, failure: str | None) -> None:
+        shown_line = progress_line(_page(str(path), repo), seconds, failure)
+        lines.append(shown_line + "\n" + (failure + "\n" if failure else ""))
+        echo.write(shown_line + "\n")
+        echo.flush()
+
     try:
+        executed = stage / "executed"
+        kernels = {
+            film.ENV_VAR: str(data),  # every chapter reads these trials
+            CACHE_ENV: str(cache),  # the thesis's own results, once per vaultlib version
+            EXECUTED_VAR: None,  # outputs executed earlier (on other data) are never used
+            "MPLBACKEND": None,  # a non-inline backend (Agg) in the kernels draws no figure
+        }
+        ran = execute_chapters(
+            chapters([], notebooks=Path(repo) / "notebooks"), out=executed, jobs=jobs,
+            keep_going=True, env=kernels, report=report,
+        )  # fmt: skip
+        env = {**os.environ, **KERNEL_THREADS, film.ENV_VAR: str(data)}
+        env[EXECUTED_VAR] = str(executed / "cache")  # render these executions
+        env.pop("MPLBACKEND", None)
         cmd = build_command(stage, repo=repo, command=command)
-        lines, state = [], {}
         pipe = dict(stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, errors="replace")
         with subprocess.Popen(cmd, cwd=repo, env=env, **pipe) as proc:
             for line in proc.stdout:
                 lines.append(line)
-                if (shown := progress_line(line, state)) is not None:
-                    echo.write(shown + "\n")
-                    echo.flush()
         html = stage / "_build" / "html"
         if not (html / "index.html").is_file():
             out.mkdir(parents=True, exist_ok=True)  # a folder of this module's: the log only
@@ -316,7 +334,10 @@ def build_book(data, out=None, *, repo: Path = REPO, command=None, echo=None) ->
                 f"its log is {out / LOG_NAME}"
             )
         (html / LOG_NAME).write_text("".join(lines))
-        failures = chapter_failures(lines, html, repo=repo)
+        first: dict[str, PageFailure] = {}  # a stopped chapter's own line before its warnings
+        for failure in _stopped(ran, html, repo) + chapter_failures(lines, html, repo=repo):
+            first.setdefault(failure.page, failure)
+        failures = tuple(first[p] for p in sorted(first, key=lambda p: (p == "(build)", p)))
         if proc.returncode != 0 and not failures:
             code = f"jupyter-book exited with code {proc.returncode}"
             failures = (PageFailure("(build)", code),)
@@ -328,3 +349,15 @@ def build_book(data, out=None, *, repo: Path = REPO, command=None, echo=None) ->
         for f in failures
     )
     return BookBuild(data, out, failures, proc.returncode, time.perf_counter() - start)
+
+
+def _stopped(ran: Execution, html: Path, repo: Path) -> tuple[PageFailure, ...]:
+    """One failure per chapter that stopped, its traceback written to ``html/reports``."""
+    found = []
+    for name, traceback in ran.failed.items():
+        page = _page(str(Path(repo) / "notebooks" / name), repo)
+        log = html / "reports" / f"{page}.err.log"
+        log.parent.mkdir(parents=True, exist_ok=True)
+        log.write_text(traceback)
+        found.append(PageFailure(page, f"stopped: {_last_exception(log)}", log))
+    return tuple(found)

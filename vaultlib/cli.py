@@ -181,8 +181,9 @@ def parser() -> argparse.ArgumentParser:
     bk = sub.add_parser(
         "book",
         help="rebuild the whole book on the trials of a directory",
-        description="Check the trials, then run this environment's jupyter-book on the "
-        "book with every chapter reading them. The HTML goes to OUTPUT (default "
+        description="Check the trials, execute every chapter on them (one per core at a "
+        "time), then run this environment's jupyter-book on the book. The HTML goes to OUTPUT "
+        "(default "
         "DATA/_book), never to the repository's _build; nothing is installed. Exit code 1 "
         "if a trial does not load or a chapter fails (one line per failed chapter).",
     )
@@ -327,7 +328,7 @@ def _book(data: Path, output: Path | None) -> int:
     if bad:
         raise ValueError(f"{bad} trial(s) of {data} do not load; fix them before building")
     out = bookbuild.check_output(bookbuild.default_output(data) if output is None else output)
-    print(f"building the book on {data.resolve()} into {out} (progress on stderr)", flush=True)
+    print(f"building the book on {data.resolve()} into {out}", file=sys.stderr, flush=True)
     try:
         result = bookbuild.build_book(data, out)
     except RuntimeError as err:  # jupyter-book wrote no book at all

@@ -4,7 +4,14 @@ import numpy as np
 import pytest
 
 from vaultlib.optimize import PushoffProblem, multistart, shared
-from vaultlib.optimize.shared import SHARED_ENV, shared_key, shared_multistart
+from vaultlib.optimize.shared import (
+    CACHE_ENV,
+    SHARED_ENV,
+    default_cache,
+    once_per_version,
+    shared_key,
+    shared_multistart,
+)
 
 
 def test_without_the_variable_it_is_the_search_itself(tmp_path, monkeypatch):
@@ -50,3 +57,58 @@ def test_the_key_follows_arguments_and_code_not_jobs(monkeypatch):
     assert key not in others and len(others) == 3
     monkeypatch.setattr(shared, "_source_digest", lambda: b"other code")
     assert shared_key("physical", starts=32, seed=0) != key
+
+
+CALLS = []
+
+
+def slow_square(x, *, offset=0):
+    """A stand-in for a deterministic computation of the thesis's problem."""
+    CALLS.append(x)
+    return x * x + offset
+
+
+def test_once_per_version_computes_once_and_keeps_its_time(tmp_path, monkeypatch):
+    monkeypatch.delenv(CACHE_ENV, raising=False)
+    CALLS.clear()
+    plain = once_per_version(slow_square, 3)
+    assert (plain.value, plain.cached) == (9, False) and plain.seconds >= 0
+    assert once_per_version(slow_square, 3).value == 9 and CALLS == [3, 3]  # no store: computed
+    monkeypatch.setenv(CACHE_ENV, str(tmp_path / "store"))
+    CALLS.clear()
+    first = once_per_version(slow_square, 3)
+    again = once_per_version(slow_square, 3)
+    assert CALLS == [3] and not first.cached and again.cached
+    assert again.value == 9 and again.seconds == first.seconds  # the computing run's time
+    assert once_per_version(slow_square, 3, offset=1).value == 10 and CALLS == [3, 3]
+    assert len(list((tmp_path / "store").glob("slow_square-*.pickle"))) == 2
+    monkeypatch.setattr(shared, "_source_digest", lambda: b"another version")
+    assert not once_per_version(slow_square, 3).cached and CALLS == [3, 3, 3]
+    assert not list((tmp_path / "store").glob("*.part"))  # written whole, then renamed
+
+
+def test_the_store_keeps_the_thesis_searches_only(tmp_path, monkeypatch):
+    from vaultlib import film
+
+    monkeypatch.delenv(SHARED_ENV, raising=False)
+    monkeypatch.setenv(CACHE_ENV, str(tmp_path / "store"))
+    thesis = shared_multistart("physical", starts=2, seed=3, jobs=1)
+    assert [f.name for f in (tmp_path / "store").iterdir()] == [
+        shared_key("physical", starts=2, seed=3)
+    ]
+    monkeypatch.delenv(film.ENV_VAR, raising=False)
+    own = PushoffProblem.from_trials(film.load_trials())
+    assert not own.is_thesis
+    shared_multistart(own, starts=2, seed=3, jobs=1)  # depends on the trials: not kept
+    assert len(list((tmp_path / "store").iterdir())) == 1
+
+    def no_search(*args, **kwargs):
+        raise AssertionError("searched again")
+
+    monkeypatch.setattr(shared, "multistart", no_search)
+    again = shared_multistart("physical", starts=2, seed=3, jobs=2)
+    np.testing.assert_array_equal(again.best.x, thesis.best.x)
+    assert default_cache() == tmp_path / "store"
+    monkeypatch.delenv(CACHE_ENV)
+    monkeypatch.setenv("XDG_CACHE_HOME", str(tmp_path / "xdg"))
+    assert default_cache() == tmp_path / "xdg" / "vaultbook"

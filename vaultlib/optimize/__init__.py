@@ -30,7 +30,7 @@ from vaultlib.optimize.problem import (
     scaled_problem,
 )
 from vaultlib.optimize.pushoff import PushoffProblem
-from vaultlib.optimize.shared import shared_multistart
+from vaultlib.optimize.shared import once_per_version, shared_multistart
 from vaultlib.optimize.stored import stored_optimum
 from vaultlib.optimize.thesis_run import INITIAL, MAXITER, reproduce_thesis
 
@@ -38,6 +38,6 @@ __all__ = [
     "OBJECTIVES", "INITIAL", "MAXITER", "PushoffProblem", "PushoffResult", "check_start",
     "make_result",
     "prepare", "scaled_problem", "reproduce_thesis", "MultistartResult", "multistart",
-    "shared_multistart", "stored_optimum",
+    "shared_multistart", "once_per_version", "stored_optimum",
     "limiting_constraints", "active_limits",
 ]  # fmt: skip

@@ -1,18 +1,22 @@
-"""tools/execute_chapters.py and book/_ext/vaultbook_executed.py: each chapter executed once.
+"""vaultlib.execute, tools/execute_chapters.py and book/_ext/vaultbook_executed.py: each
+chapter executed once.
 
 Small chapters written by the test are executed for real (a kernel each); the cache they land
 in must be the one myst-nb matches when the book is built, and a failing cell must stop the
-run naming its chapter. The Sphinx extension renders that cache only when ``make`` names it,
-and reports a chapter the build had to execute again.
+run naming its chapter (or, with keep_going, stop its chapter only). The Sphinx extension
+renders that cache only when it is named, and reports a chapter the build had to execute again.
 """
 
 import json
+import re
 from pathlib import Path
 from types import SimpleNamespace
 
 import nbformat
 import pytest
 from scripts import load_script
+
+from vaultlib import execute as ex
 
 ROOT = Path(__file__).resolve().parents[1]
 HEADER = """---
@@ -31,9 +35,6 @@ kernelspec:
 """
 
 
-ex = load_script("tools/execute_chapters.py")
-
-
 def chapter(directory: Path, name: str, *cells: str) -> Path:
     text = HEADER + "".join(f"```{{code-cell}} ipython3\n{c}\n```\n\n" for c in cells)
     path = directory / f"{name}.md"
@@ -47,7 +48,7 @@ def test_chapters_are_executed_once_into_a_cache_the_book_build_matches(tmp_path
     stale = tmp_path / "out" / "notebooks" / "99_old.ipynb"
     stale.parent.mkdir(parents=True)
     stale.write_text("{}")
-    times = ex.run([a, b], out=tmp_path / "out", jobs=2)
+    times = ex.run([a, b], out=tmp_path / "out", jobs=2).times
     assert set(times) == {"01_a.md", "02_b.md"} and min(times.values()) > 0
     assert not stale.exists()  # the output directory is made fresh by every run
     nb = nbformat.read(tmp_path / "out" / "notebooks" / "01_a.ipynb", as_version=4)
@@ -71,6 +72,47 @@ def test_a_failing_cell_stops_the_run_naming_the_chapter(tmp_path):
     bad = chapter(tmp_path, "02_bad", "raise ValueError('no such trial: trial9')")
     with pytest.raises(ex.ChapterError, match=r"02_bad\.md: execution failed(?s:.*)trial9"):
         ex.run([good, bad], out=tmp_path / "out", jobs=2)
+
+
+def test_with_keep_going_a_failing_cell_stops_its_chapter_only(tmp_path):
+    good = chapter(tmp_path, "01_good", "1 + 1")
+    bad = chapter(tmp_path, "02_bad", "x = 5", "raise ValueError('no such trial: trial9')", "7")
+    seen = []
+    done = ex.run([good, bad], out=tmp_path / "out", jobs=2, keep_going=True,
+                  report=lambda path, _, failure: seen.append((path.name, failure)))  # fmt: skip
+    assert set(done.times) == {"01_good.md", "02_bad.md"} and list(done.failed) == ["02_bad.md"]
+    assert "trial9" in done.failed["02_bad.md"] and "ValueError" in done.failed["02_bad.md"]
+    assert sorted(n for n, f in seen if f is None) == ["01_good.md"]
+    # the stopped chapter is cached as far as it ran (the book renders it, not executes it)
+    from jupyter_cache import get_cache
+
+    cache = get_cache(str(tmp_path / "out" / "cache"))
+    assert cache.match_cache_notebook(ex.read_chapter(bad)) is not None
+    nb = nbformat.read(tmp_path / "out" / "notebooks" / "02_bad.ipynb", as_version=4)
+    assert [len(c.outputs) for c in nb.cells if c.cell_type == "code"] == [0, 1, 0]
+
+
+def test_the_kernels_get_the_callers_variables_and_lose_the_ones_it_removes(tmp_path, monkeypatch):
+    monkeypatch.setenv("VAULTBOOK_EXECUTED", "old")
+    shown = "print(os.environ.get('VAULTBOOK_EXECUTED'), os.environ['VAULTBOOK_DATA'])"
+    one = chapter(tmp_path, "01_one", "import os", shown)
+    env = {"VAULTBOOK_EXECUTED": None, "VAULTBOOK_DATA": "d"}
+    ex.run([one], out=tmp_path / "out", jobs=1, env=env)
+    nb = nbformat.read(tmp_path / "out" / "notebooks" / "01_one.ipynb", as_version=4)
+    assert nb.cells[-1].outputs[0]["text"].strip() == "None d"
+    assert __import__("os").environ["VAULTBOOK_EXECUTED"] == "old"  # restored after the run
+
+
+def test_the_script_prints_the_runs_total(tmp_path, capsys):
+    script = load_script("tools/execute_chapters.py")
+    one = chapter(tmp_path, "01_one", "1")
+    assert script.main(["--jobs", "1", "--out", str(tmp_path / "out"), str(one)]) == 0
+    err = capsys.readouterr().err
+    assert "executing 1 chapter(s), 1 at a time" in err
+    assert re.search(r"1 chapter\(s\): [\d.]+ s of execution in [\d.]+ s", err)
+    bad = chapter(tmp_path, "02_bad", "1 / 0")
+    assert script.main(["--jobs", "1", "--out", str(tmp_path / "out"), str(bad)]) == 1
+    assert "02_bad.md: execution failed" in capsys.readouterr().err
 
 
 def test_the_slowest_chapter_of_the_last_run_starts_first(tmp_path):
@@ -192,7 +234,8 @@ def test_a_kernel_that_dies_before_starting_is_started_again(tmp_path, monkeypat
 
     monkeypatch.setattr(utils, "single_nb_execution", flaky)
     one = chapter(tmp_path, "01_one", "6 * 7")
-    text, _ = ex.execute_one(one, ex.execute_settings())
+    text, _, failure = ex.execute_one(one, ex.execute_settings())
+    assert failure is None
     assert len(calls) == ex.KERNEL_STARTS
     assert nbformat.reads(text, as_version=4).cells[-1].outputs[0]["data"]["text/plain"] == "42"
     assert capsys.readouterr().err.count("its kernel did not start") == ex.KERNEL_STARTS - 1
