@@ -79,8 +79,10 @@ def main(argv: list[str]) -> int:
     print(f"vaultbook book --data (the tutorial's trial), {os.cpu_count()} cores")
     for label, s in seconds.items():
         ratio = "" if label == "baseline" else f"  ({s / base:.2f} x the baseline)"
-        target = "" if label == "baseline" else f"  target <= {TARGET_S:.0f} s: " + (
-            "met" if s <= TARGET_S else "missed"
+        target = (
+            ""
+            if label == "baseline"
+            else f"  target <= {TARGET_S:.0f} s: " + ("met" if s <= TARGET_S else "missed")
         )
         print(f"  {label:<24} {s:6.0f} s{ratio}{target}")
     print(f"  load average before {load_before[0]:.2f}, after {os.getloadavg()[0]:.2f}")

@@ -1,6 +1,10 @@
-"""Shared pytest configuration: the markers the tests use, one BLAS thread per test process."""
+"""Shared pytest configuration: the markers the tests use, one BLAS thread per test process,
+and a per-version store (``VAULTBOOK_CACHE``) of the session's own, never the user's."""
 
+import pytest
 from threadpoolctl import threadpool_limits
+
+from vaultlib.optimize.shared import CACHE_ENV
 
 # Each pytest-xdist worker is one process per core already: OpenBLAS's own threads on top only
 # wait on each other over the small matrices of these tests (on two shared cores the synthetic
@@ -18,3 +22,13 @@ def pytest_configure(config):
     )
     if _BLAS is None:
         _BLAS = threadpool_limits(limits=1, user_api="blas")
+
+
+@pytest.fixture(autouse=True)
+def _session_store(tmp_path_factory, monkeypatch):
+    """``vaultbook book`` builds of the tests share one store, fresh for each pytest run (the
+    root of the run's temporary folders, shared by pytest-xdist's workers): the first build
+    computes the thesis's own results, the others read them; ``~/.cache`` is never touched."""
+    root = tmp_path_factory.getbasetemp()
+    root = root.parent if root.name.startswith("popen-gw") else root
+    monkeypatch.setenv(CACHE_ENV, str(root / "vaultbook-store"))

@@ -4,7 +4,8 @@
 book or run nbval; the engine is :mod:`vaultlib.execute` (``vaultbook book`` uses the same),
 whose docstring says what lands in ``--out`` (default ``_build/executed``, made fresh). A cell
 that raises stops the run with the chapter's name and the traceback, as the ``-W`` build would.
-``VAULTBOOK_DATA`` reaches every chapter through the environment.
+``VAULTBOOK_DATA`` reaches every chapter through the environment; ``VAULTBOOK_CACHE`` never
+does (every result of ``make`` is computed by its own run, see :mod:`vaultlib.optimize.shared`).
 
 Printed on stderr: one line per chapter and the total, ``N chapter(s): S s of execution in
 W s`` (``benchmarks/build_time.py`` reads it).
@@ -20,6 +21,7 @@ import sys
 from pathlib import Path
 
 from vaultlib import execute
+from vaultlib.optimize.shared import CACHE_ENV
 
 ROOT = Path(__file__).resolve().parents[1]
 DEFAULT_OUT = ROOT / "_build" / "executed"
@@ -37,7 +39,8 @@ def main(argv: list[str]) -> int:
         paths = execute.chapters(args.chapters)
         print(f"executing {len(paths)} chapter(s), {args.jobs} at a time", file=sys.stderr,
               flush=True)  # fmt: skip
-        done = execute.run(paths, out=args.out.resolve(), jobs=args.jobs)
+        # every result computed by this run: never read from vaultbook book's per-version store
+        done = execute.run(paths, out=args.out.resolve(), jobs=args.jobs, env={CACHE_ENV: None})
     except (execute.ChapterError, FileNotFoundError) as err:
         print(err, file=sys.stderr)
         return 1

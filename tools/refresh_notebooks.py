@@ -38,7 +38,7 @@ import nbformat
 from nbclient import NotebookClient
 
 from vaultlib.execute import KERNEL_THREADS
-from vaultlib.optimize.shared import SHARED_ENV
+from vaultlib.optimize.shared import CACHE_ENV, SHARED_ENV
 
 ROOT = Path(__file__).resolve().parents[1]
 NOTEBOOKS = ROOT / "notebooks"
@@ -181,6 +181,7 @@ def main(argv: list[str]) -> int:
     with tempfile.TemporaryDirectory(prefix="vaultbook-shared-") as shared:
         os.environ[SHARED_ENV] = shared
         os.environ.update(KERNEL_THREADS)  # as tools/execute_chapters.py: one BLAS thread
+        os.environ.pop(CACHE_ENV, None)  # the references: every result computed by this run
         for path in paths:
             seconds = refresh(path, fresh=fresh)
             total += seconds

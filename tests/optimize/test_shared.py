@@ -16,6 +16,7 @@ from vaultlib.optimize.shared import (
 
 def test_without_the_variable_it_is_the_search_itself(tmp_path, monkeypatch):
     monkeypatch.delenv(SHARED_ENV, raising=False)
+    monkeypatch.delenv(CACHE_ENV, raising=False)
     monkeypatch.chdir(tmp_path)
     got = shared_multistart("physical", starts=2, seed=3)
     want = multistart("physical", starts=2, seed=3)
