@@ -34,7 +34,7 @@ def test_realisation_is_deterministic_and_leaves_truth_alone(truth):
 
 
 def test_noise_free_realisation_is_the_truth(truth):
-    r = cutoff_study.realisation(truth, seed=0, precision=0.0, total=0.0)
+    r = cutoff_study.realisation(truth, seed=0, white=0.0, total=0.0)
     np.testing.assert_allclose(r.raw, r.true, atol=1e-12)
 
 

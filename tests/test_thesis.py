@@ -28,7 +28,7 @@ SHAPES = {
     "IV.7": (14, 4),
     "IV.8": (14, 3),
     "IV.9": (8, 11),
-    "TEXT": (18, 4),
+    "TEXT": (22, 4),
 }
 TRIALS = ["trial_1", "trial_2", "trial_3"]
 

@@ -22,9 +22,9 @@ from vaultlib.synthetic.contact import solve_contact
 from vaultlib.synthetic.flight import JointPlan, flight, rate_fade, smoothstep
 from vaultlib.synthetic.model import centroidal, chain_constants, complex_step_jacobian
 from vaultlib.synthetic.noise import (
-    PRECISION_M,
     SLOW_CUTOFF_HZ,
     TOTAL_M,
+    WHITE_M,
     digitize,
     residual_sign_changes,
     slow_gain,
@@ -204,7 +204,7 @@ def test_digitized_error_statistics():
     assert 0.85 * TOTAL_M < err.std() < 1.15 * TOTAL_M
     # second differences see the white part (variance x 6); the slow part adds almost nothing
     white = np.concatenate([np.diff(e, 2, axis=0) for e in errs]).std() / np.sqrt(6)
-    assert 0.85 * PRECISION_M < white < 1.2 * PRECISION_M
+    assert 0.85 * WHITE_M < white < 1.2 * WHITE_M
 
 
 def test_trial2_span_and_sign_changes():
@@ -233,7 +233,7 @@ def test_digitize_draws_what_scipys_dual_pass_butterworth_draws_bit_for_bit():
     n, pad, fs = 60, 200, 100.0
     x = np.random.default_rng(2).normal(size=(n, 6, 2))
     rng = np.random.default_rng(9)
-    white = rng.normal(0.0, PRECISION_M, size=x.shape)
+    white = rng.normal(0.0, WHITE_M, size=x.shape)
     raw = rng.normal(0.0, 1.0, size=(n + 2 * pad, 6, 2))
     sos = butter(2, SLOW_CUTOFF_HZ, fs=fs, output="sos")
     impulse = np.zeros(4 * pad + 1)
@@ -241,7 +241,7 @@ def test_digitize_draws_what_scipys_dual_pass_butterworth_draws_bit_for_bit():
     gain = np.sqrt((sosfiltfilt(sos, impulse, axis=0) ** 2).sum())
     assert slow_gain(SLOW_CUTOFF_HZ, fs) == gain
     slow = sosfiltfilt(sos, raw, axis=0)[pad : pad + n] / gain
-    expected = x + white + np.sqrt(TOTAL_M**2 - PRECISION_M**2) * slow
+    expected = x + white + np.sqrt(TOTAL_M**2 - WHITE_M**2) * slow
     np.testing.assert_array_equal(digitize(x, np.random.default_rng(9), fs=fs), expected)
 
 
@@ -249,8 +249,10 @@ def test_digitize_draws_what_scipys_dual_pass_butterworth_draws_bit_for_bit():
 def test_bad_input_raises():
     with pytest.raises(ValueError, match="truth_joints"):
         digitize(np.zeros((5, 6)), np.random.default_rng(0))
-    with pytest.raises(ValueError, match="precision"):
-        digitize(np.zeros((5, 6, 2)), np.random.default_rng(0), precision=0.01, total=0.001)
+    with pytest.raises(ValueError, match="white"):
+        digitize(np.zeros((5, 6, 2)), np.random.default_rng(0), white=0.01, total=0.001)
+    with pytest.raises(ValueError, match="film_error must have shape"):
+        digitize(np.zeros((5, 6, 2)), np.random.default_rng(0), film_error=np.zeros((4, 6, 2)))
     with pytest.raises(ValueError, match="slow_cutoff"):
         digitize(np.zeros((5, 6, 2)), np.random.default_rng(0), slow_cutoff=60.0)
     with pytest.raises(ValueError, match="trial name"):

@@ -52,7 +52,7 @@ from vaultlib.constants import HORSE_HEIGHT, THESIS_FPS
 from vaultlib.segments import BodyModel, thesis_body
 from vaultlib.synthetic.contact import ContactMotion, solve_contact
 from vaultlib.synthetic.flight import JointPlan, flight
-from vaultlib.synthetic.noise import PRECISION_M, SLOW_CUTOFF_HZ, TOTAL_M, digitize
+from vaultlib.synthetic.noise import SLOW_CUTOFF_HZ, TOTAL_M, WHITE_M, digitize
 
 TRIALS = ("trial1", "trial2", "trial3")
 SEEDS = {"trial1": 19861, "trial2": 19862, "trial3": 19863}  # digitizing-noise seeds
@@ -177,7 +177,7 @@ def _meta(truth: TruthTrial, *, is_truth: bool, body: BodyModel) -> dict:
     kind = "noise-free truth" if is_truth else "digitized (truth + digitizing error)"
     recon = {
         "seed": SEEDS[truth.name],
-        "noise": {"precision_m": PRECISION_M, "total_m": TOTAL_M, "slow_cutoff_hz": SLOW_CUTOFF_HZ},
+        "noise": {"white_m": WHITE_M, "total_m": TOTAL_M, "slow_cutoff_hz": SLOW_CUTOFF_HZ},
         "tuck_depth": truth.lam,
         "horse_end_rule": "x_cm at take-off + (DPSF - DJGD) of Table IV.1",
     }

@@ -7,6 +7,8 @@ solved again.
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import numpy as np
 import pandas as pd
 
@@ -148,3 +150,101 @@ def sign_change_report(directory=None, *, cutoffs=(4.0, 6.0, 8.0)) -> pd.DataFra
         rows[name] = dict(zip([f"{c:g} Hz" for c in cutoffs], counts, strict=True))
         rows[name]["n_points"] = trial.n_frames
     return pd.DataFrame.from_dict(rows, orient="index")
+
+
+def pushoff_fits(directory=None) -> dict[str, np.ndarray]:
+    """Each noise-free trial's push-off fitted as the thesis fitted its film (5th-degree least
+    squares per coordinate over the contact, time from hand contact): the 43 variables."""
+    from vaultlib.optimize.starts import fit_trial
+
+    return {
+        name: fit_trial(film.load_trial(_truth_dir(directory) / f"{name}.json"), cutoff=None)
+        for name in TRIALS
+    }
+
+
+def _truth_dir(directory) -> Path:
+    return (film.data_dir() if directory is None else Path(directory)) / "truth"
+
+
+def table_iv5_check(directory=None) -> pd.DataFrame:
+    """Table IV.5 against the range of the reconstruction's fitted push-off coefficients.
+
+    The thesis took "the minimum and maximum values from the trials, for each polynomial
+    coefficient" as Table IV.5; here the three noise-free trials are fitted the same way
+    (:func:`pushoff_fits`).
+
+    Returns
+    -------
+    pandas.DataFrame
+        Index (coordinate ``x1``..``x7``, coefficient ``a0``..``a5``); columns ``thesis_min``,
+        ``thesis_max``, ``trials_min``, ``trials_max`` (over the three trials), ``outside``
+        (trials whose coefficient lies outside the thesis's range) and ``departure``: the
+        larger distance of the trials' range ends from the thesis's, in units of the thesis's
+        range width.
+    """
+    from vaultlib.optimize import ritz
+    from vaultlib.optimize.implicit import ProblemBounds
+
+    b = ProblemBounds.thesis()
+    coefs = np.array([ritz.unpack(x)[0] for x in pushoff_fits(directory).values()])  # (3, 7, 6)
+    lo, hi = coefs.min(axis=0), coefs.max(axis=0)
+    width = b.coef_upper - b.coef_lower
+    outside = ((coefs < b.coef_lower) | (coefs > b.coef_upper)).sum(axis=0)
+    departure = np.maximum(np.abs(lo - b.coef_lower), np.abs(hi - b.coef_upper)) / width
+    index = pd.MultiIndex.from_product(
+        [[f"x{i + 1}" for i in range(7)], [f"a{k}" for k in range(6)]],
+        names=["coordinate", "coefficient"],
+    )
+    return pd.DataFrame(
+        {
+            "thesis_min": b.coef_lower.ravel(),
+            "thesis_max": b.coef_upper.ravel(),
+            "trials_min": lo.ravel(),
+            "trials_max": hi.ravel(),
+            "outside": outside.ravel(),
+            "departure": departure.ravel(),
+        },
+        index=index,
+    )
+
+
+def table_iv4_check(directory=None) -> pd.DataFrame:
+    """Table IV.4's implicit bounds at the thesis's four instants, on the fitted push-offs.
+
+    Returns
+    -------
+    pandas.DataFrame
+        One row per trial: ``violated`` (of the 168 implicit constraints, eqs 41-43),
+        ``worst`` (the largest violation in units of its bound's width, 0 when none) and
+        ``t_c`` (s), with ``t_c_inside`` whether the contact time is inside Table IV.4's range.
+    """
+    from vaultlib.optimize.implicit import ProblemBounds, implicit_constraints
+
+    b = ProblemBounds.thesis()
+    width = np.concatenate([(b.upper - b.lower)[..., None].repeat(4, -1).ravel()] * 2)
+    rows = {}
+    for name, x in pushoff_fits(directory).items():
+        g = implicit_constraints(x, b)
+        rows[name] = {
+            "violated": int((g < 0).sum()),
+            "worst": float(max(0.0, (-g / width).max())),
+            "t_c": float(x[-1]),
+            "t_c_inside": bool(b.t_c[0] - 1e-9 <= x[-1] <= b.t_c[1] + 1e-9),
+        }
+    return pd.DataFrame(rows).T.astype({"violated": int, "worst": float, "t_c": float})
+
+
+def coefficients_outside(directory=None) -> pd.Series:
+    """Per trial, how many of its 42 fitted push-off coefficients lie outside Table IV.5."""
+    from vaultlib.optimize import ritz
+    from vaultlib.optimize.implicit import ProblemBounds
+
+    b = ProblemBounds.thesis()
+    return pd.Series(
+        {
+            name: int(((c < b.coef_lower) | (c > b.coef_upper)).sum())
+            for name, c in ((n, ritz.unpack(x)[0]) for n, x in pushoff_fits(directory).items())
+        },
+        name="outside",
+    )

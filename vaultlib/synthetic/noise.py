@@ -1,29 +1,36 @@
 """The digitizing-error model of the synthetic reconstruction, and its calibration.
 
-The thesis reports a digitizing error of +/-8.75 mm per point, of which +/-2.59 mm is
-precision (the scatter of repeated digitizing of the same frame). It is read here as two
-independent parts, for every joint and axis:
+The thesis measured its film analysis three ways (ch. IV.A): known distances on film (a total
+of +/-8.75 mm per point), repeated readings of one point on the digitizing board (its precision,
++/-2.59 mm), and seven random frames digitized a second time (the two digitizations differ by
+1.305 cm on average, s = 0.659 cm). The model reads them as two independent parts, for every
+joint and axis, whose standard deviations add in quadrature to the total:
 
-* precision: white noise, standard deviation 2.59 mm, independent frame to frame;
-* the rest, sqrt(8.75^2 - 2.59^2) = 8.36 mm: a slowly varying error (marker drift on skin and
-  clothing, the joint centre estimated from the outline, lens and film-plane distortion), modelled
-  as white noise low-passed by the zero-phase 2nd-order Butterworth filter of
-  :func:`vaultlib.smoothing.butterworth` with cut-off ``SLOW_CUTOFF_HZ`` and rescaled to that
-  standard deviation,
+* **drawn anew at each digitization** (:data:`WHITE_M`, 7.36 mm): the board's precision and the
+  operator's placement of each joint centre on each frame. White noise, independent frame to
+  frame and between two digitizations of the same film. Its size is calibrated on the
+  redigitizing study: two independent draws differ, per axis, by a normal error of standard
+  deviation sqrt(2) WHITE_M, so the distance between them has a Rayleigh distribution of mean
+  sqrt(pi) WHITE_M (:func:`white_from_redigitizing`): 13.05 / sqrt(pi) = 7.36 mm, of which the
+  board's 2.59 mm is a part (the operator's, sqrt(7.36^2 - 2.59^2) = 6.89 mm). The same
+  distribution then predicts the study's s: sqrt(4/pi - 1) x 1.305 = 0.682 cm, against the
+  0.659 printed.
+* **fixed on the film** (:func:`slow_part`, sqrt(8.75^2 - 7.36^2) = 4.73 mm): what a second
+  digitization of the same film repeats (marker drift on skin and clothing, lens and
+  film-plane distortion, the joint centre's offset from the outline): white noise low-passed
+  by the zero-phase 2nd-order Butterworth filter of :func:`vaultlib.smoothing.butterworth`
+  with cut-off ``SLOW_CUTOFF_HZ`` and rescaled to that standard deviation. Its cut-off, 3 Hz,
+  is below the lowest smoothing cut-off the thesis tried (4 Hz): the systematic error that
+  smoothing cannot remove.
 
-so that the total standard deviation per point is 8.75 mm. The slow part's cut-off, 3 Hz, is
-below the lowest smoothing cut-off the thesis tried (4 Hz): it is the systematic error that
-smoothing cannot remove. :func:`calibrate_slow_cutoff` checks it against the thesis's residual
-sign changes of trial 2's x1 (37, 67, 77 at 4, 6, 8 Hz): over 1-4 Hz the mean counts change
-by one or two, so the sign changes hardly constrain it. They stay far below the thesis's
-(means over 20 seeds about 9, 20, 40; the committed trial 2 gives 13, 29, 43): with 2.59 mm
-of white error the residuals of the reconstruction are dominated by the part of the true
-wrist motion that the filters remove (the wrist whirls round the CM in the salto; the
-noise-free truth alone gives 7, 11, 13). The thesis's counts need residuals dominated by
-frame-to-frame error: more white error than 2.59 mm, or a smoother true x1 than this
-reconstruction's. :func:`sign_changes_against_noise` draws the counts against the size of a
-white error added to the truth, and :func:`white_noise_sign_changes` gives their ceiling, the
-counts of noise alone (chapter 3 shows both).
+Until the redigitizing study was taken in, the white part was the board's precision alone
+(:data:`PRECISION_M`): two digitizations would then differ by 0.46 cm on average, a third of
+what the thesis measured (:mod:`vaultlib.synthetic.redigitize` simulates the study).
+:func:`calibrate_slow_cutoff` checks the slow part's cut-off against the thesis's residual sign
+changes of trial 2's x1 (37, 67, 77 at 4, 6, 8 Hz); :func:`sign_changes_against_noise` draws
+the counts against the size of a white error added to the truth, and
+:func:`white_noise_sign_changes` gives their ceiling, the counts of noise alone (chapter 3
+shows both).
 """
 
 from __future__ import annotations
@@ -35,8 +42,29 @@ import numpy as np
 from vaultlib.smoothing import butterworth
 from vaultlib.smoothing.cutoff import sign_change_count
 
-PRECISION_M = 0.00259  # white (precision) part of the digitizing error (m), thesis Ch. IV
-TOTAL_M = 0.00875  # total digitizing error per point (m), thesis Ch. IV
+PRECISION_M = 0.00259  # the digitizing board's precision (m), thesis ch. IV.A
+TOTAL_M = 0.00875  # total digitizing error per point (m), thesis ch. IV.A (known distances)
+REDIGITIZED_FRAMES = 7  # frames digitized twice, thesis ch. IV.A
+REDIGITIZING_MEAN_M = 0.01305  # mean distance between the two digitizations (m), thesis ch. IV.A
+REDIGITIZING_SD_M = 0.00659  # its standard deviation (m), thesis ch. IV.A
+
+
+def white_from_redigitizing(mean_distance: float) -> float:
+    """Per-axis standard deviation (m) of an error drawn anew at each digitization, from the
+    mean distance (m) between two digitizations of the same points.
+
+    Two independent draws differ per axis by N(0, 2 s^2); the distance between them is Rayleigh
+    with mean s sqrt(2) sqrt(pi / 2) = s sqrt(pi).
+
+    >>> round(1000 * white_from_redigitizing(0.01305), 2)
+    7.36
+    """
+    if not mean_distance > 0:
+        raise ValueError(f"mean_distance must be > 0 (m), got {mean_distance}")
+    return float(mean_distance / np.sqrt(np.pi))
+
+
+WHITE_M = white_from_redigitizing(REDIGITIZING_MEAN_M)  # drawn anew at each digitization (m)
 SLOW_CUTOFF_HZ = 3.0  # cut-off of the slowly varying part (Hz), below the 4 Hz smoothing
 _PAD = 200  # frames generated on each side so that the slow part has no filter edge
 
@@ -53,14 +81,45 @@ def slow_gain(cutoff: float, fs: float) -> float:
     return float(np.sqrt((_lowpass(impulse, cutoff, fs) ** 2).sum()))
 
 
+def slow_part(
+    n: int,
+    rng: np.random.Generator,
+    *,
+    fs: float = 100.0,
+    white: float = WHITE_M,
+    total: float = TOTAL_M,
+    slow_cutoff: float = SLOW_CUTOFF_HZ,
+) -> np.ndarray:
+    """The part of the digitizing error fixed on the film, for ``n`` frames.
+
+    Parameters
+    ----------
+    n : int
+        Frames.
+    rng : numpy.random.Generator
+        Source of the random draws.
+    fs, white, total, slow_cutoff : float, keyword-only
+        As :func:`digitize`.
+
+    Returns
+    -------
+    ndarray, shape (n, 6, 2)
+        Low-passed white noise (m) of standard deviation sqrt(total^2 - white^2).
+    """
+    raw = rng.normal(0.0, 1.0, size=(n + 2 * _PAD, 6, 2))
+    slow = _lowpass(raw, slow_cutoff, fs)[_PAD : _PAD + n] / slow_gain(slow_cutoff, fs)
+    return np.sqrt(total**2 - white**2) * slow
+
+
 def digitize(
     truth_joints,
     rng: np.random.Generator,
     *,
     fs: float = 100.0,
-    precision: float = PRECISION_M,
+    white: float = WHITE_M,
     total: float = TOTAL_M,
     slow_cutoff: float = SLOW_CUTOFF_HZ,
+    film_error=None,
 ) -> np.ndarray:
     """Add the digitizing error to true joint positions.
 
@@ -72,10 +131,14 @@ def digitize(
         Source of the random draws (pass a seeded generator for reproducible files).
     fs : float, keyword-only
         Frame rate (frames/s).
-    precision, total : float, keyword-only
-        Standard deviations (m) of the white part and of the whole error; total >= precision.
+    white, total : float, keyword-only
+        Standard deviations (m) of the part drawn anew at each digitization and of the whole
+        error; total >= white.
     slow_cutoff : float, keyword-only
-        Cut-off (Hz) of the slowly varying part, below fs / 2.
+        Cut-off (Hz) of the part fixed on the film, below fs / 2.
+    film_error : array_like, shape (n, 6, 2), optional, keyword-only
+        The part fixed on the film (m), from :func:`slow_part`, to digitize the same film
+        again; default: drawn here, after the white part.
 
     Returns
     -------
@@ -92,15 +155,18 @@ def digitize(
     x = np.asarray(truth_joints, dtype=float)
     if x.ndim != 3 or x.shape[1:] != (6, 2):
         raise ValueError(f"truth_joints must have shape (n, 6, 2), got {x.shape}")
-    if not 0 <= precision <= total:
-        raise ValueError(f"need 0 <= precision <= total, got precision={precision}, total={total}")
+    if not 0 <= white <= total:
+        raise ValueError(f"need 0 <= white <= total, got white={white}, total={total}")
     if not 0 < slow_cutoff < fs / 2:
         raise ValueError(f"slow_cutoff must be in (0, fs/2) = (0, {fs / 2}) Hz, got {slow_cutoff}")
-    n = len(x)
-    white = rng.normal(0.0, precision, size=x.shape)
-    raw = rng.normal(0.0, 1.0, size=(n + 2 * _PAD, 6, 2))
-    slow = _lowpass(raw, slow_cutoff, fs)[_PAD : _PAD + n] / slow_gain(slow_cutoff, fs)
-    return x + white + np.sqrt(total**2 - precision**2) * slow
+    drawn = rng.normal(0.0, white, size=x.shape)
+    if film_error is None:
+        film_error = slow_part(len(x), rng, fs=fs, white=white, total=total,
+                               slow_cutoff=slow_cutoff)  # fmt: skip
+    film_error = np.asarray(film_error, dtype=float)
+    if film_error.shape != x.shape:
+        raise ValueError(f"film_error must have shape {x.shape}, got {film_error.shape}")
+    return x + drawn + film_error
 
 
 def residual_sign_changes(x, /, fs: float, cutoffs=(4.0, 6.0, 8.0)) -> np.ndarray:
