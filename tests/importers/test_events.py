@@ -60,7 +60,7 @@ def test_film_ending_in_flight_is_reported():
         events.suggest_events(t[:100], joints[:100], fps=FPS, body=BODY, cutoff=None)
 
 
-@pytest.mark.parametrize("fps", [10.0, 24.0, 20000.0])
+@pytest.mark.parametrize("fps", [5.0, 9.9, 20000.0])
 def test_implausible_frame_rates_are_refused(fps):
     with pytest.raises(TrialFormatError, match="implausible"):
         events.check_frame_rate(fps)

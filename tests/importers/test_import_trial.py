@@ -250,9 +250,16 @@ def test_duplicate_frames_are_refused(tmp_path, motion):
 
 def test_implausible_frame_rate_is_refused(tmp_path, motion):
     t, joints, _ = motion
-    path = write_kinovea(tmp_path / "f.csv", t * 10.0, joints, ENGLISH)  # 10 frames/s
-    with pytest.raises(TrialFormatError, match="implausible"):
+    path = write_kinovea(tmp_path / "f.csv", t * 20.0, joints, ENGLISH)  # 5 frames/s
+    with pytest.raises(TrialFormatError, match=r"fps = 5 frames/s is implausible.*10 to 10000"):
         importers.import_trial(path, units="m", time_unit="s")
+
+
+@pytest.mark.parametrize("fps", [10.0, 24.0, 25.0, 29.97])
+def test_film_and_video_frame_rates_are_plausible(fps):
+    from vaultlib.importers.events import check_frame_rate
+
+    assert check_frame_rate(fps) == fps  # 24 fps film, 25 fps PAL, 29.97 fps NTSC
 
 
 def test_scale_from_length_and_bad_input():

@@ -28,7 +28,8 @@ from vaultlib.film import checks
 from vaultlib.segments import BodyModel
 from vaultlib.smoothing import butterworth, central_difference
 
-FPS_RANGE = (25.0, 10000.0)  # plausible film/video frame rates (frames/s)
+# plausible frame rates (frames/s): from 10 (24 fps film and 25 fps PAL video pass) to high-speed
+FPS_RANGE = (10.0, 10000.0)
 SPEED_THRESHOLD = 1.0  # wrist speed (m/s) below which the hands are taken to be on the horse
 ACCEL_TOLERANCE = 0.5 * G  # |a_cm - (0, -g)| (m/s^2) accepted as free flight (filtered)
 POSITION_TOLERANCE = 0.03  # CM off its free-fall parabola (m) that marks the landing

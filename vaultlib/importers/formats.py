@@ -20,13 +20,13 @@ Kinovea's two layouts are read by :mod:`vaultlib.importers.kinovea`:
   names (each above its first column), a row ``t, x, y, ...``; any delimiter.
 * **DLTdv** ``*xypts.csv``: ``pt1_cam1_X, pt1_cam1_Y, ...``, one row a frame, ``NaN`` missing.
 * **DeepLabCut** CSV: header rows ``scorer``, (``individuals``,) ``bodyparts``, ``coords``
-  with ``x, y, likelihood`` per body part; pixels, y down.
+  with ``x, y, likelihood`` per body part (predictions, one row a frame) or ``x, y`` (the
+  labelled frames of ``CollectedData_*.csv``, one row an extracted image); pixels, y down.
 """
 
 from __future__ import annotations
 
 import csv
-import io
 import re
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -280,70 +280,3 @@ def read_dltdv(path, *, camera: int = 1) -> Tracks:
     names = tuple(f"pt{pt}" for pt in order)
     frames = np.arange(1, len(xy) + 1, dtype=np.int64)
     return Tracks(names, xy, frames, None, "pixel", None, "dltdv", source)
-
-
-def read_deeplabcut(path, *, likelihood: float = DLC_PCUTOFF) -> Tracks:
-    """DeepLabCut CSV; points whose likelihood is below ``likelihood`` become gaps."""
-    if not 0.0 <= likelihood <= 1.0:
-        raise ValueError(f"likelihood must be in [0, 1], got {likelihood!r}")
-    text, source = read_text(path)
-    rows = list(csv.reader(io.StringIO(text)))
-    rows = [r for r in rows if any(c.strip() for c in r)]
-    labels = [r[0].strip().lower() for r in rows[:4]]
-    if labels[:1] != ["scorer"] or "coords" not in labels or "bodyparts" not in labels:
-        raise TrialFormatError(f"{source}: expected header rows scorer, bodyparts, coords")
-    n_head = labels.index("coords") + 1
-    if labels.index("bodyparts") > n_head - 1:
-        raise TrialFormatError(f"{source}: the 'bodyparts' row must come before 'coords'")
-    width = len(rows[0])
-    for r in range(n_head):
-        if len(rows[r]) != width:
-            raise TrialFormatError(
-                f"{source}: header row {r + 1} ({labels[r]!r}) has {len(rows[r])} cells, the "
-                f"'scorer' row {width}: the header rows must be as wide as each other"
-            )
-    parts = rows[labels.index("bodyparts")]
-    individuals = rows[labels.index("individuals")] if "individuals" in labels else None
-    coords = [c.strip() for c in rows[n_head - 1]]
-    cols: dict[str, dict[str, int]] = {}
-    names: list[str] = []
-    multi = individuals is not None and len({c for c in individuals[1:]}) > 1
-    for k in range(1, len(coords)):
-        name = parts[k].strip()
-        if multi:
-            name = f"{individuals[k].strip()}/{name}"
-        if name not in cols:
-            names.append(name)
-            cols[name] = {}
-        cols[name][coords[k]] = k
-    for name in names:
-        if set(cols[name]) != {"x", "y", "likelihood"}:
-            raise TrialFormatError(f"{source}: body part {name!r} needs x, y and likelihood")
-    data = rows[n_head:]
-    if not data:
-        raise TrialFormatError(f"{source}: header rows and no data rows")
-    limits.check_row_count(len(data), source=source)
-    index = [r[0].strip() if r else "" for r in data]
-    frames = (
-        np.array([min(int(i), limits.MAX_FRAME_NUMBER + 1) if len(i) < 20
-                  else limits.MAX_FRAME_NUMBER + 1 for i in index], dtype=np.int64)
-        if all(re.fullmatch(r"[0-9]+", i) for i in index)
-        else np.arange(len(data), dtype=np.int64)
-    )  # fmt: skip
-    xy = np.empty((len(data), len(names), 2))
-    low: dict[str, list[int]] = {}
-    for r, row in enumerate(data):
-        line = r + n_head + 1
-        if len(row) != len(coords):
-            raise TrialFormatError(
-                f"{source}: data row {line} has {len(row)} cells, not {len(coords)}"
-            )
-        for p, name in enumerate(names):
-            c = cols[name]
-            x, y, lk = (number(row[c[k]], source=source, where=f"row {line}, {name} {k}")
-                        for k in ("x", "y", "likelihood"))  # fmt: skip
-            if not lk >= likelihood:
-                x = y = np.nan
-                low.setdefault(name, []).append(int(frames[r]))
-            xy[r, p] = x, y
-    return Tracks(tuple(names), xy, frames, None, "pixel", True, "deeplabcut", source, low)

@@ -22,9 +22,9 @@ from vaultlib.film import checks, plausibility
 from vaultlib.film.checks import EVENT_NAMES, FORMAT, FROM_FILM, UNITS, TrialFormatError
 from vaultlib.film.csv_table import interpolate_gaps
 from vaultlib.film.units import to_metres
+from vaultlib.importers import deeplabcut, grid, kinovea, registry
 from vaultlib.importers import events as events_mod
 from vaultlib.importers import formats as fmt
-from vaultlib.importers import grid, kinovea, registry
 from vaultlib.importers.mapping import resolve_mapping, suggest_mapping
 from vaultlib.importers.unit_names import canonical_units
 from vaultlib.segments import JOINT_NAMES, body_model
@@ -65,7 +65,7 @@ def read_tracks(path, *, format: str = "auto", **options) -> fmt.Tracks:
         "kinovea": (kinovea.read_kinovea, ("time_unit", "fps")),
         "tracker": (fmt.read_tracker, ()),
         "dltdv": (fmt.read_dltdv, ("camera",)),
-        "deeplabcut": (fmt.read_deeplabcut, ("likelihood",)),
+        "deeplabcut": (deeplabcut.read_deeplabcut, ("likelihood",)),
         **registry.READERS,
     }
     reader, keys = readers[tool]

@@ -68,6 +68,12 @@ def _cells(line: str) -> list[str]:
     return [c.strip() for c in line.rstrip("\r\n").split("\t")]
 
 
+def _written_precision(cells) -> float:
+    """Half a unit of the last decimal the time cells are written with (s)."""
+    decimals = max((len(c.strip().split(".")[1]) if "." in c else 0 for c in cells), default=0)
+    return 0.5 * 10.0**-decimals
+
+
 def read_trc(path, *, plane=None) -> Tracks:
     """A TRC file's markers in the sagittal plane ``plane`` (see :func:`parse_plane`).
 
@@ -143,12 +149,20 @@ def read_trc(path, *, plane=None) -> Tracks:
                 xyz[r, k, a] = number(
                     cells[2 + 3 * k + a], source=source, where=f"line {line_no}, {name} {'XYZ'[a]}"
                 )
-    step = np.diff(time)
-    if len(step) and not np.allclose(step * rate, np.diff(frames), rtol=1e-3, atol=1e-3):
-        i = int(np.flatnonzero(~np.isclose(step * rate, np.diff(frames), rtol=1e-3, atol=1e-3))[0])
+    # each row's time against its frame number at DataRate: within half a frame interval plus
+    # the precision the times are written to (OpenSim and the markerless pipelines write 3
+    # decimals: 0.017 s for frame 2 at 60 Hz), so rounding passes and a dropped frame does not
+    written = _written_precision([_cells(line)[1] for _, line in data])
+    tolerance = 0.5 / rate + written
+    expected = time[0] + (frames - frames[0]) / rate
+    off = np.flatnonzero(np.abs(time - expected) > tolerance)
+    if off.size:
+        i = int(off[0])
         raise TrialFormatError(
-            f"{source}: line {data[i + 1][0]}: time {time[i + 1]:g} s and frame {frames[i + 1]} "
-            f"disagree with DataRate = {rate:g} frames/s"
+            f"{source}: line {data[i][0]}: time {time[i]:g} s and frame {frames[i]} disagree "
+            f"with DataRate = {rate:g} frames/s: the frame's time is {expected[i]:.6g} s "
+            f"(tolerance {tolerance:.3g} s: half a frame interval plus the "
+            f"{written:g} s the times are written to); a frame is missing, or the rate is wrong"
         )
     xy = project(xyz, plane, source=source)
     return Tracks(tuple(names), xy, frames, time, units, False, "trc", source)
