@@ -275,5 +275,17 @@ def test_missing_and_unrecognised_files(tmp_path):
         importers.import_trial(tmp_path / "none.csv")
     path = tmp_path / "other.csv"
     path.write_text("a,b,c\n1,2,3\n", encoding="utf-8")
-    with pytest.raises(TrialFormatError, match="cannot tell which tool"):
+    with pytest.raises(TrialFormatError, match="cannot tell which tool") as err:
         importers.import_trial(path)
+    for name in importers.FORMATS:  # every format read is named, not the text ones only
+        assert repr(name) in str(err.value)
+    assert len(importers.FORMATS) == 8 and "--format" in str(err.value)
+
+
+def test_a_kinovea_annotation_file_is_named_as_not_read(tmp_path):
+    kva = tmp_path / "jump.kva"
+    kva.write_text('<?xml version="1.0" encoding="utf-8"?>\n<KinoveaVideoAnalysis>\n'
+                   "<FormatVersion>2.0</FormatVersion>\n</KinoveaVideoAnalysis>\n")  # fmt: skip
+    with pytest.raises(TrialFormatError, match=r"jump\.kva: a Kinovea annotation file \(\.kva\) "
+                       r"is not read here: .*export its trajectories.*kinovea-xml"):  # fmt: skip
+        importers.read_tracks(kva)

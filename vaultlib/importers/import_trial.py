@@ -56,9 +56,35 @@ def scale_from_length(p1, p2, length_m: float) -> float:
     return float(length_m) / d
 
 
+def _detect(path) -> str:
+    """The format of ``path`` (:data:`FORMATS`), or an error naming every format read."""
+    head = b""
+    if Path(path).is_file():
+        with open(path, "rb") as f:
+            head = f.read(4096)
+    if Path(path).suffix.lower() == ".kva" or b"<KinoveaVideoAnalysis" in head:
+        raise TrialFormatError(
+            f"{path}: a Kinovea annotation file (.kva) is not read here: open the video with it "
+            "in Kinovea and export its trajectories (to CSV, or to a spreadsheet), then import "
+            f"that file; the formats read are {', '.join(FORMATS)}"
+        )
+    found = registry.detect(path)
+    if found is not None:
+        return found
+    try:
+        return fmt.detect(path)
+    except TrialFormatError as err:
+        if "cannot tell which tool" not in str(err):
+            raise
+        raise TrialFormatError(
+            str(err).split("; pass format=")[0] + f"; pass format= one of {FORMATS} "
+            "(command line: --format)"
+        ) from None
+
+
 def read_tracks(path, *, format: str = "auto", **options) -> fmt.Tracks:
     """The raw point trajectories of an export (:class:`vaultlib.importers.formats.Tracks`)."""
-    tool = (registry.detect(path) or fmt.detect(path)) if format == "auto" else format
+    tool = _detect(path) if format == "auto" else format
     if tool not in FORMATS:
         raise ValueError(f"format must be 'auto' or one of {FORMATS}, got {format!r}")
     readers = {
