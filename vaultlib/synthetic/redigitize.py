@@ -17,14 +17,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from vaultlib.synthetic.noise import (
-    REDIGITIZED_FRAMES,
-    SLOW_CUTOFF_HZ,
-    TOTAL_M,
-    WHITE_M,
-    digitize,
-    slow_part,
-)
+from vaultlib.synthetic.noise import REDIGITIZED_FRAMES, digitize, slow_part
 
 __all__ = ["RedigitizingStudy", "redigitize", "simulate_study"]
 
@@ -79,9 +72,7 @@ def redigitize(
     fs: float,
     frames: int = REDIGITIZED_FRAMES,
     same_film: bool = True,
-    white: float = WHITE_M,
-    total: float = TOTAL_M,
-    slow_cutoff: float = SLOW_CUTOFF_HZ,
+    **model,
 ) -> np.ndarray:
     """One redigitizing study: the distances (m) between two digitizations of the same frames.
 
@@ -98,8 +89,9 @@ def redigitize(
     same_film : bool, keyword-only
         True: both digitizations share the part of the error fixed on the film; False: each
         draws it anew.
-    white, total, slow_cutoff : float, keyword-only
-        The error model (:func:`vaultlib.synthetic.noise.digitize`).
+    **model
+        The error model's options ``white``, ``total``, ``slow_cutoff`` (m, m, Hz) of
+        :func:`vaultlib.synthetic.noise.digitize` (default: the book's model).
 
     Returns
     -------
@@ -109,7 +101,10 @@ def redigitize(
     x = np.asarray(truth_joints, dtype=float)
     if x.ndim != 3 or x.shape[1:] != (6, 2) or len(x) < frames:
         raise ValueError(f"truth_joints must have shape (n >= {frames}, 6, 2), got {x.shape}")
-    model = dict(fs=fs, white=white, total=total, slow_cutoff=slow_cutoff)
+    unknown = set(model) - {"white", "total", "slow_cutoff"}
+    if unknown:
+        raise TypeError(f"redigitize: unknown options {sorted(unknown)}")
+    model = {"fs": fs, **model}
     film = slow_part(len(x), rng, **model) if same_film else None
     first = digitize(x, rng, film_error=film, **model)
     second = digitize(x, rng, film_error=film, **model)
