@@ -161,8 +161,11 @@ def sniff(line: str, candidates=_DELIMITERS) -> str | None:
     return best
 
 
-def detect(path) -> str:
-    """The tool that wrote ``path``, from its first lines (one of :data:`FORMATS`)."""
+def detect(path, *, formats=FORMATS) -> str:
+    """The tool that wrote ``path``, from its first lines (one of :data:`FORMATS`).
+
+    ``formats`` are the formats an error names as the ones to pass (all that the caller reads).
+    """
     text, source = read_text(path)
     lines = [ln for ln in text.splitlines() if ln.strip()][:4]
     first = lines[0].strip()
@@ -183,7 +186,7 @@ def detect(path) -> str:
             return "tracker"
     raise TrialFormatError(
         f"{source}: cannot tell which tool wrote this file (first line {first[:60]!r}); pass "
-        f"format= one of {FORMATS}"
+        f"format= one of {tuple(formats)} (command line: --format)"
     )
 
 

@@ -68,18 +68,7 @@ def _detect(path) -> str:
             "in Kinovea and export its trajectories (to CSV, or to a spreadsheet), then import "
             f"that file; the formats read are {', '.join(FORMATS)}"
         )
-    found = registry.detect(path)
-    if found is not None:
-        return found
-    try:
-        return fmt.detect(path)
-    except TrialFormatError as err:
-        if "cannot tell which tool" not in str(err):
-            raise
-        raise TrialFormatError(
-            str(err).split("; pass format=")[0] + f"; pass format= one of {FORMATS} "
-            "(command line: --format)"
-        ) from None
+    return registry.detect(path) or fmt.detect(path, formats=FORMATS)
 
 
 def read_tracks(path, *, format: str = "auto", **options) -> fmt.Tracks:

@@ -7,7 +7,7 @@ solved again.
 
 from __future__ import annotations
 
-from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 import pandas as pd
@@ -20,6 +20,9 @@ from vaultlib.segments import BodyModel, thesis_body
 from vaultlib.synthetic.build import TRIALS, TruthTrial, load_truth, targets
 from vaultlib.synthetic.model import centroidal, chain_constants
 from vaultlib.synthetic.noise import residual_sign_changes
+
+if TYPE_CHECKING:
+    from vaultlib.optimize.implicit import ProblemBounds
 
 MATCHED = ("THC", "TPSF", "HCMTO", "HVHC", "VVHC", "HVTO", "VVTO", "AHC", "AHD", "AMPF", "AMPSF")
 DERIVED = ("DELTA_HVH", "DELTA_VVH", "HCM", "DPSF")
@@ -157,14 +160,22 @@ def pushoff_fits(directory=None) -> dict[str, np.ndarray]:
     squares per coordinate over the contact, time from hand contact): the 43 variables."""
     from vaultlib.optimize.starts import fit_trial
 
-    return {
-        name: fit_trial(film.load_trial(_truth_dir(directory) / f"{name}.json"), cutoff=None)
-        for name in TRIALS
-    }
+    truths = film.load_truths(directory)
+    return {name: fit_trial(truths[name], cutoff=None) for name in TRIALS}
 
 
-def _truth_dir(directory) -> Path:
-    return (film.data_dir() if directory is None else Path(directory)) / "truth"
+def _fitted_coefficients(directory) -> tuple[dict[str, np.ndarray], ProblemBounds]:
+    """Each trial's fitted coefficients (7, 6), and the thesis's bounds."""
+    from vaultlib.optimize import ritz
+    from vaultlib.optimize.implicit import ProblemBounds
+
+    fits = pushoff_fits(directory)
+    return {n: ritz.unpack(x)[0] for n, x in fits.items()}, ProblemBounds.thesis()
+
+
+def _outside(coefs, b) -> np.ndarray:
+    """True where a coefficient lies outside Table IV.5's range."""
+    return (coefs < b.coef_lower) | (coefs > b.coef_upper)
 
 
 def table_iv5_check(directory=None) -> pd.DataFrame:
@@ -183,14 +194,11 @@ def table_iv5_check(directory=None) -> pd.DataFrame:
         larger distance of the trials' range ends from the thesis's, in units of the thesis's
         range width.
     """
-    from vaultlib.optimize import ritz
-    from vaultlib.optimize.implicit import ProblemBounds
-
-    b = ProblemBounds.thesis()
-    coefs = np.array([ritz.unpack(x)[0] for x in pushoff_fits(directory).values()])  # (3, 7, 6)
+    fitted, b = _fitted_coefficients(directory)
+    coefs = np.array(list(fitted.values()))  # (3, 7, 6)
     lo, hi = coefs.min(axis=0), coefs.max(axis=0)
     width = b.coef_upper - b.coef_lower
-    outside = ((coefs < b.coef_lower) | (coefs > b.coef_upper)).sum(axis=0)
+    outside = _outside(coefs, b).sum(axis=0)
     departure = np.maximum(np.abs(lo - b.coef_lower), np.abs(hi - b.coef_upper)) / width
     index = pd.MultiIndex.from_product(
         [[f"x{i + 1}" for i in range(7)], [f"a{k}" for k in range(6)]],
@@ -237,14 +245,5 @@ def table_iv4_check(directory=None) -> pd.DataFrame:
 
 def coefficients_outside(directory=None) -> pd.Series:
     """Per trial, how many of its 42 fitted push-off coefficients lie outside Table IV.5."""
-    from vaultlib.optimize import ritz
-    from vaultlib.optimize.implicit import ProblemBounds
-
-    b = ProblemBounds.thesis()
-    return pd.Series(
-        {
-            name: int(((c < b.coef_lower) | (c > b.coef_upper)).sum())
-            for name, c in ((n, ritz.unpack(x)[0]) for n, x in pushoff_fits(directory).items())
-        },
-        name="outside",
-    )
+    fitted, b = _fitted_coefficients(directory)
+    return pd.Series({n: int(_outside(c, b).sum()) for n, c in fitted.items()}, name="outside")
