@@ -198,10 +198,22 @@ def _spinning_flight(t, *, y0=2.35, vy=3.0, d=0.29):
     return cm, cm + d * np.cos(phi), vy - G * t - d * phi_rate * np.sin(phi)
 
 
-def test_judged_hip_height_is_the_highest_hip_while_the_cm_rises():
+def test_judged_hip_height_is_the_highest_hip_of_the_whole_postflight():
+    t = np.arange(0.0, 0.8, 1e-3)  # s, 1 kHz
+    cm, hip, rate = _spinning_flight(t)
+    hjgd = assessment.judged_hip_height(cm, hip)
+    # the maximum over the flight: at a root of the hip's velocity or at an end
+    turns = np.flatnonzero(rate[:-1] * rate[1:] < 0)
+    roots = [optimize.brentq(lambda s: _spinning_flight(s)[2], t[k], t[k + 1]) for k in turns]
+    expected = _spinning_flight(np.array([t[0], t[-1], *roots]))[1].max()
+    assert hjgd == pytest.approx(expected, abs=1e-5)
+    assert hjgd > assessment.peak_cm_height(cm)  # this spinning flight's upside-down hip is it
+
+
+def test_rising_hip_height_is_the_highest_hip_while_the_cm_rises():
     t = np.arange(0.0, 0.8, 1e-3)  # s, 1 kHz
     cm, hip, _ = _spinning_flight(t)
-    hcm, hjgd = assessment.peak_cm_height(cm), assessment.judged_hip_height(cm, hip)
+    hcm, hjgd = assessment.peak_cm_height(cm), assessment.rising_hip_height(cm, hip)
     # The rising half, t in [0, vy/g]: the hip's maximum from the roots of its velocity.
     peak = 3.0 / G
     grid = np.linspace(0.0, peak, 401)

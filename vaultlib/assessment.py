@@ -10,9 +10,11 @@ Definitions (Gervais 1986, Table III.1 and Fig III.6), with the choices the text
   the horse); "on leaving" is the row of the ``takeoff`` event (first frame of the postflight).
 * THC = (takeoff - hand_contact) / fps and TPSF = (landing - takeoff) / fps.
 * HCM is the highest CM height over the postflight rows (:func:`peak_cm_height`); HJGD, the
-  judged hip height, is the highest hip height while the CM rises, from take-off to the CM's
-  peak (:func:`judged_hip_height`, whose Notes say why); b of eq 20 is the mean over trials of
-  HCM - HJGD (:func:`cm_hip_offset`), which gives Table IV.6's 0.071 m from Table IV.1.
+  judged hip height, is the thesis's "maximum height of hip in postflight", the highest hip
+  height over the postflight rows (:func:`judged_hip_height`); b of eq 20 is the mean over
+  trials of HCM - HJGD (:func:`cm_hip_offset`), which gives Table IV.6's 0.071 m from Table
+  IV.1. The book's earlier reading, the highest hip height while the CM rises
+  (:func:`rising_hip_height`), is kept only as a labelled comparison.
   :mod:`vaultlib.optimize.constraints` takes b from these same functions.
 * DPSF is the CM's horizontal travel from take-off to landing; DJGD is the CM's horizontal
   position at landing beyond the end of the horse (so DJGD = DPSF - r, r the distance from the
@@ -150,24 +152,30 @@ def peak_cm_height(cm_height, /) -> float:
 
 
 def judged_hip_height(cm_height, hip_height, /) -> float:
-    """HJGD: the highest hip height (m) while the CM rises, from take-off to the CM's peak.
+    """HJGD: the highest hip height (m) over the postflight, the thesis's definition.
 
     Parameters
     ----------
     cm_height, hip_height : array_like, shape (n,)
-        CM and hip heights (m) over the postflight rows, take-off first.
+        CM and hip heights (m) over the postflight rows, take-off first (the CM's heights are
+        checked with the hip's, as the other readings need them).
 
     Notes
     -----
-    The thesis calls HJGD the "maximum height of hip in postflight" and takes b, the CM-to-hip
-    difference of eq 20, as the mean of HCM - HJGD: its Table IV.1 gives 0.071 m, its Table
-    IV.6's b, with the hip below the CM's peak in all three trials. On the book's synthetic
-    trials the maximum over the whole postflight comes after the CM's peak, upside down in
-    the tuck with the hips above the shoulders, and puts the hip above the CM's peak (b < 0);
-    the hip height at the instant of the CM's peak, the body upright in the tuck, gives a b
-    about four times the thesis's. The maximum while the CM rises, the height the hips reach
-    as the gymnast flies off the horse, keeps the hip below the CM's peak and gives the b
-    nearest the thesis's; chapter 1 compares the three readings.
+    The thesis's list of variables defines HJGD as the "maximum height of hip in postflight"
+    and takes b, the CM-to-hip difference of eq 20, as the mean of HCM - HJGD: its Table IV.1
+    gives 0.071 m, its Table IV.6's b, the hip below the CM's peak in all three trials.
+    """
+    _, hip = _heights(cm_height, hip_height)
+    return float(hip.max())
+
+
+def rising_hip_height(cm_height, hip_height, /) -> float:
+    """The highest hip height (m) while the CM rises, from take-off to the CM's peak.
+
+    The book's earlier reading of HJGD, chosen because on its first reconstruction it gave
+    the b nearest the thesis's; chapter 1 shows it beside the thesis's definition
+    (:func:`judged_hip_height`) as a comparison, and nothing else uses it.
     """
     cm, hip = _heights(cm_height, hip_height)
     return float(hip[: int(np.argmax(cm)) + 1].max())

@@ -17,8 +17,9 @@ from vaultlib import kinematics as kin
 from vaultlib.constants import G
 from vaultlib.segments import thesis_body
 from vaultlib.synthetic import TRIALS, build_truth, load_truth, targets, write_trial
+from vaultlib.synthetic.build import HAND_LENGTH
 from vaultlib.synthetic.check import achieved, reaction_force, sign_change_report, table_iv1_check
-from vaultlib.synthetic.contact import solve_contact
+from vaultlib.synthetic.contact import FEASIBILITY, solve_contact
 from vaultlib.synthetic.flight import JointPlan, flight, rate_fade, smoothstep
 from vaultlib.synthetic.model import centroidal, chain_constants, complex_step_jacobian
 from vaultlib.synthetic.noise import (
@@ -113,20 +114,22 @@ def test_flight_is_ballistic_with_constant_angular_momentum(truth):
         cm = kin.center_of_mass(q, BODY)
         acc = np.diff(cm, 2, axis=0) / DT**2
         np.testing.assert_allclose(acc, np.tile([0.0, -G], (len(acc), 1)), atol=1e-6)
-        # stored rates are the derivatives of the stored positions (central differences, the
-        # O(DT^2) truncation of a rotation at ~12 rad/s sets the tolerance)
-        fd = (q[2:] - q[:-2]) / (2 * DT)
-        np.testing.assert_allclose(fd, qd[1:-1], atol=0.05 * np.abs(qd).max())
+        # stored rates and accelerations are the derivatives of the stored positions: the
+        # cubic Hermite rule q[i+1] - q[i] = DT (qd[i] + qd[i+1]) / 2 + DT^2 (qdd[i] -
+        # qdd[i+1]) / 12 errs by O(DT^5) (~1e-5 for the take-off's fading joint rates)
+        step = DT * (qd[1:] + qd[:-1]) / 2 + DT**2 * (qdd[:-1] - qdd[1:]) / 12
+        np.testing.assert_allclose(np.diff(q, axis=0), step, atol=1e-4)
 
 
 def test_contact_reaction_pushes_with_centre_of_pressure_in_the_hand(truth):
     t, force, offset = reaction_force(truth, n=401)
     weight = BODY.total_mass * G
     assert np.all(force[:, 1] >= -1e-6 * weight)
-    ok = force[:, 1] > 0.01 * weight
-    # imposed (<= 0.10 m) at the 80 collocation points; between them, as the CoP equation is a
-    # ratio of vanishing terms near take-off, up to ~5 mm more is left: "within about 0.1 m"
-    assert np.all(np.abs(offset[ok]) <= 0.11)
+    ok = force[:, 1] > 0.05 * weight
+    # imposed (wrist to 1 cm short of the fingertips) at the 80 collocation points; between
+    # them it stays under the hand wherever the hands carry 5 % of the weight (below that the
+    # CoP is a ratio of vanishing terms, and the book says so)
+    assert np.all(offset[ok] >= -0.002) and np.all(offset[ok] <= HAND_LENGTH)
     # dH/dt (finite differences of kinematics.angular_momentum on the spline) equals the moment
     # of the reaction about the CM, with the force applied at the centre of pressure
     q, qd, _ = truth.contact.state(t)
@@ -162,7 +165,9 @@ def test_events_are_continuous(truth):
 def test_joint_ranges_tables_iv4_and_iv8(truth):
     lower, upper = thesis.implicit_bounds()
     t = np.linspace(0, truth.contact.tc, 401)
-    tol = 1e-10 * (upper - lower)  # SLSQP meets its linear bounds to ~1e-11 of their range
+    # imposed at 61 instants (bounds="grid"); between them the spline overshoots by less
+    # than 0.1 % of a position or rate range's width and 2 % of an acceleration range's
+    tol = np.array([[1e-3], [1e-3], [2e-2]]) * (upper - lower)
     for k, values in enumerate(truth.contact.state(t)):
         assert np.all(values >= lower[k] - tol[k]) and np.all(values <= upper[k] + tol[k]), k
     # postflight joint angles x3..x7 inside Table IV.8 (the wrist x1, x2 and the rates are
@@ -293,7 +298,7 @@ TOLERANCES = {
     f"truth/{REGENERATED}.json": dict(rtol=RTOL, atol=_SOLVED),
 }
 REPORT = "reconstruction.contact_solver"  # the solver's report in the truth's JSON
-ZERO = 1e-10  # the residuals of the solve, zero by construction (report.TOLERANCES["zero"])
+ZERO = FEASIBILITY  # the residuals a kept stage of the solve may leave (SI units, N)
 BIT_IDENTICAL = "VAULTBOOK_BIT_IDENTICAL"
 
 
@@ -338,7 +343,7 @@ def test_regeneration_matches_data_trials_within_the_written_decimals(regenerate
     # The solver's own report (iterations, messages, residuals of ~1e-13) is how this machine
     # got there, not the result: its counts and messages differ with the arithmetic (on other
     # SIMD kernels SLSQP's "cop" stage ends at its iteration limit, at the same solution).
-    # Only its residuals are checked, as zeros: every equality and inequality met to 1e-10.
+    # Only its residuals are checked: every equality and inequality met to FEASIBILITY (1e-7).
     problems = [p for p in problems if f"{REPORT}." not in p]
     report = json.loads((regenerated / f"truth/{REGENERATED}.json").read_text())
     report = report["reconstruction"]["contact_solver"]

@@ -6,19 +6,28 @@ the five-segment model (Table IV.2) that could have happened, sampled at 100 fra
 * preflight (the last ``PREFLIGHT_FRAMES`` frames before hand contact) and postflight (take-off
   to landing, TPSF): free flight, :mod:`vaultlib.synthetic.flight`;
 * horse contact (THC): a push-off whose reaction on the hands pushes, with its centre of
-  pressure in the hand, :mod:`vaultlib.synthetic.contact`.
+  pressure under the hand (between the wrist and the fingertips, ``COP_RANGE``),
+  :mod:`vaultlib.synthetic.contact`.
 
 The contact solution's end states start both flights, so positions and velocities are
 continuous at both events, and the state at hand contact / take-off gives the trial's Table
-IV.1 values. The digitized files add the error model of :mod:`vaultlib.synthetic.noise`.
+IV.1 values. The push-offs are solved to give back Table IV.5 too (issue 25): the thesis took
+each coefficient's range over its three trials' fitted quintics, so
+:func:`vaultlib.synthetic.pushoff.plan` first chooses which trial holds each range end and
+splines that do (a mixed-integer programme), and the contact solve starts from them and pulls
+each trial's fitted coefficients into its target intervals (``CONTACT_STAGES``: sequential
+linear programmes, least squares on the intervals, then the smoothest motion that keeps what
+was reached). Where Tables IV.1, IV.4 and IV.5 cannot hold together,
+:mod:`vaultlib.synthetic.check` shows which and by how much. The digitized files add the error
+model of :mod:`vaultlib.synthetic.noise`.
 Files (public format "vaultbook-trial/1", written by :func:`vaultlib.film.save_trial`):
 ``data/trials/trialN.{csv,json}`` (digitized), ``data/trials/truth/trialN.{csv,json}``
 (truth joints) and ``data/trials/truth/state/trialN.csv`` (the exact q, qdot, qddot).
 
-Run ``python -m vaultlib.synthetic [--out DIR]`` to regenerate every file (about 1-2 min per
-trial on a loaded 2-core machine, dominated by the contact solve): bit for bit on the machine
-that wrote them, to their written precision on another processor (the solve is unique: each
-trial's wrist x at hand contact is given, :data:`SOLVER_OPTIONS`).
+Run ``python -m vaultlib.synthetic [--out DIR] [--trials trialN ...]`` to regenerate the files
+(about 2-4 min per trial on a 2-core machine, dominated by the contact solve): bit for bit on
+the machine that wrote them, to their written precision on another processor (the solve is
+unique: each trial's wrist x at hand contact is given, :data:`SOLVER_OPTIONS`).
 
 Choices the thesis leaves open (REPRODUCTION-NOTES §3, §7, §8)
 --------------------------------------------------------------
@@ -29,9 +38,12 @@ Choices the thesis leaves open (REPRODUCTION-NOTES §3, §7, §8)
 * No landing height is imposed: TPSF is matched, so the CM at the end of TPSF is where the
   ballistics put it (1.28, 1.61, 1.75 m; the ankles well above the floor for trials 2, 3):
   TPSF cannot have ended at foot contact with the floor for those trials.
-* Postflight rotation: the tuck depth is solved so that the trunk turns 1.5 revolutions; when
-  even the full tuck (whose speed Table IV.8's joint velocities limit) falls short, the full
-  tuck is kept (trial 2: 1.486 revolutions).
+* Postflight rotation: the tuck starts at take-off and its depth is solved so that the trunk
+  turns 1.5 revolutions; when even the full tuck (whose speed Table IV.8's joint velocities
+  limit) falls short, the full tuck is kept (trial 2: 1.490 revolutions). So tucked, the hips
+  pass above the CM's peak, so the thesis's HJGD gives b < 0 where its table gives 0.071 m;
+  :func:`vaultlib.synthetic.check.hip_height_study` shows that no shallower or later tuck
+  that still turns the vault does better.
 * Horse end x: the CM's x at take-off plus Table IV.1's DPSF - DJGD (the distance the judges
   measure from the end of the horse), each trial in its own film frame.
 """
@@ -50,9 +62,10 @@ from vaultlib import film, thesis
 from vaultlib import kinematics as kin
 from vaultlib.constants import HORSE_HEIGHT, THESIS_FPS
 from vaultlib.segments import BodyModel, thesis_body
-from vaultlib.synthetic.contact import ContactMotion, solve_contact
+from vaultlib.synthetic.contact import ContactMotion, clamped_knots, solve_contact
 from vaultlib.synthetic.flight import JointPlan, flight
 from vaultlib.synthetic.noise import SLOW_CUTOFF_HZ, TOTAL_M, WHITE_M, digitize
+from vaultlib.synthetic.pushoff import PushoffPlan, plan
 
 TRIALS = ("trial1", "trial2", "trial3")
 SEEDS = {"trial1": 19861, "trial2": 19862, "trial3": 19863}  # digitizing-noise seeds
@@ -70,14 +83,27 @@ TUCK_TIME = np.array([0.27, 0.34, 0.19, 0.24])  # s from take-off to the full tu
 OPEN_TIME = np.array([0.15, 0.15, 0.15, 0.15])  # s of opening before the end of TPSF
 SOMERSAULTS = 1.5  # trunk rotation from take-off to landing (revolutions)
 # solve_contact's options. wrist_x places each vault along the film's x axis (m), which the
-# solve leaves free within Table IV.8's ranges: where the unconstrained solve had put it,
-# rounded to the millimetre, so that the solution is unique and does not depend on the
+# solve leaves free within Tables IV.5 and IV.8's ranges: where the solve without it had put
+# it, rounded to the millimetre, so that the solution is unique and does not depend on the
 # processor's last bits.
 SOLVER_OPTIONS = {
-    "trial1": {"wrist_x": 2.686},
-    "trial2": {"n_coef": 12, "wrist_x": 2.675},
-    "trial3": {"wrist_x": 2.743},
+    "trial1": {"wrist_x": 2.730},
+    "trial2": {"wrist_x": 2.768},
+    "trial3": {"wrist_x": 2.773},
 }
+N_COEF = 14  # B-spline coefficients per coordinate of the push-off
+# The centre of pressure lies under the hand: from the wrist (0) to the fingertips, which point
+# forward (+x) on the horse. 0.19 m is an adult male hand (0.108 of a 1.75 m stature, Drillis
+# and Contini); the solve keeps it 1 cm short of the fingertips.
+HAND_LENGTH = 0.19
+COP_RANGE = (0.0, HAND_LENGTH - 0.01)
+# the horse's least push (body weights) at the collocation points of the first half of the
+# contact: without it the reaction touches zero at those points just after hand contact and
+# pulls (by up to 2 % of the body weight) between them
+PUSH_FLOOR = 0.03
+CONTACT_ITERATIONS = 300  # per stage of the solve: phase one (SLP), then smoothness (SLSQP)
+# phase one (L1 steps, then least squares on Table IV.5, then L1 again), then smoothness
+CONTACT_STAGES = ("slp", "pushoff", "slp", "hard")
 STATE_COLUMNS = tuple(f"x{i}{d}" for d in ("", "dot", "ddot") for i in range(1, 8))
 
 
@@ -119,20 +145,63 @@ def targets(name: str) -> dict:
     return {k: float(t.loc[k, col]) for k in t.index}
 
 
-def _postflight_plan(qc, qdc, duration: float, lam: float) -> JointPlan:
+_PLAN: dict = {}
+
+
+def pushoff_plan() -> PushoffPlan:
+    """Which trial holds each end of Table IV.5's ranges (:mod:`vaultlib.synthetic.pushoff`),
+    solved once per process."""
+    if "plan" not in _PLAN:
+        _PLAN["plan"] = plan([targets(n)["THC"] for n in TRIALS], n_coef=N_COEF)
+    return _PLAN["plan"]
+
+
+def _postflight_plan(qc, qdc, duration: float, lam: float, delay: float = 0.0) -> JointPlan:
     tuck = lam * (TUCK - qc[3:])
     steps = []
     for j in range(4):
         unit = np.zeros(4)
         unit[j] = 1.0
-        steps.append((0.0, TUCK_TIME[j], tuck[j] * unit))
+        steps.append((delay, delay + TUCK_TIME[j], tuck[j] * unit))
         steps.append((duration - OPEN_TIME[j], duration, (LANDING[j] - qc[3 + j] - tuck[j]) * unit))
     return JointPlan(qc[3:].copy(), qdc[3:].copy(), POSTFLIGHT_FADE, tuple(steps))
 
 
-def _trunk_turn(q) -> float:
+def postflight_motion(
+    takeoff: tuple[np.ndarray, np.ndarray], s, body: BodyModel, *, lam: float,
+    delay: float = 0.0, rtol: float = 1e-12,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:  # fmt: skip
+    """The postflight of the reconstruction from a take-off state.
+
+    Parameters
+    ----------
+    takeoff : (q, qdot), each shape (7,)
+        The state at take-off (SI).
+    s : array_like, shape (n,)
+        Times from take-off (s), the last one the end of TPSF.
+    body : BodyModel
+    lam : float, keyword-only
+        Tuck depth, 0..1 of ``TUCK``.
+    delay : float, keyword-only
+        Time (s) after take-off at which the tuck starts (the committed trials: 0).
+    rtol : float, keyword-only
+        The integrator's relative tolerance.
+
+    Returns
+    -------
+    q, qd, qdd : ndarray, shape (n, 7)
+    """
+    qc, qdc = takeoff
+    s = np.asarray(s, dtype=float)
+    joint_plan = _postflight_plan(qc, qdc, float(s[-1]), lam, delay)
+    return flight(s, (qc, qdc), joint_plan, body, rtol=rtol)
+
+
+def trunk_turns(q) -> float:
+    """The trunk's rotation (revolutions, forward positive) from the first row of ``q`` (n, 7)
+    to its last."""
     theta = kin.segment_angles(q)[:, 2]
-    return float(theta[-1] - theta[0])
+    return float(theta[-1] - theta[0]) / (2 * np.pi)
 
 
 def build_truth(name: str, body: BodyModel | None = None, **solver_options) -> TruthTrial:
@@ -145,7 +214,20 @@ def build_truth(name: str, body: BodyModel | None = None, **solver_options) -> T
     tg = targets(name)
     dt = 1.0 / THESIS_FPS
     n_contact, n_post = round(tg["THC"] / dt), round(tg["TPSF"] / dt)
-    contact = solve_contact(tg, body, **{**SOLVER_OPTIONS[name], **solver_options})
+    trial = TRIALS.index(name)
+    pushoff = pushoff_plan()
+    start = ContactMotion(tg["THC"], clamped_knots(tg["THC"], N_COEF), pushoff.start[trial], {})
+    options = {
+        "n_coef": N_COEF,
+        "cop": COP_RANGE,
+        "bounds": "grid",
+        "stages": CONTACT_STAGES,
+        "pushoff": pushoff.targets(trial),
+        "start": start,
+        "maxiter": CONTACT_ITERATIONS,
+        "push_floor": PUSH_FLOOR,
+    }
+    contact = solve_contact(tg, body, **{**options, **SOLVER_OPTIONS[name], **solver_options})
     tc = n_contact * dt
     q0, qd0, _ = (a[0] for a in contact.state(0.0))
     qc, qdc, _ = (a[0] for a in contact.state(tc))
@@ -157,14 +239,13 @@ def build_truth(name: str, body: BodyModel | None = None, **solver_options) -> T
     mid = contact.state(dt * np.arange(n_contact))
     # postflight: the tuck depth that turns the trunk SOMERSAULTS revolutions
     s_post = dt * np.arange(n_post + 1)
-    duration = s_post[-1]
 
     def excess(lam):
-        q = flight(s_post, (qc, qdc), _postflight_plan(qc, qdc, duration, lam), body, rtol=1e-9)[0]
-        return _trunk_turn(q) - 2 * np.pi * SOMERSAULTS
+        q = postflight_motion((qc, qdc), s_post, body, lam=lam, rtol=1e-9)[0]
+        return trunk_turns(q) - SOMERSAULTS
 
     lam = 1.0 if excess(1.0) <= 0 else brentq(excess, 0.2, 1.0, xtol=1e-10)
-    post = flight(s_post, (qc, qdc), _postflight_plan(qc, qdc, duration, lam), body)
+    post = postflight_motion((qc, qdc), s_post, body, lam=lam)
     q, qd, qdd = (np.concatenate([pre[k], mid[k], post[k]]) for k in range(3))
     events = {"hand_contact": PREFLIGHT_FRAMES, "takeoff": PREFLIGHT_FRAMES + n_contact,
               "landing": PREFLIGHT_FRAMES + n_contact + n_post}  # fmt: skip

@@ -20,6 +20,7 @@ from vaultlib.segments import BodyModel, thesis_body
 from vaultlib.synthetic.build import TRIALS, TruthTrial, load_truth, targets
 from vaultlib.synthetic.model import centroidal, chain_constants
 from vaultlib.synthetic.noise import residual_sign_changes
+from vaultlib.synthetic.pushoff import TOLERANCE
 
 if TYPE_CHECKING:
     from vaultlib.optimize.implicit import ProblemBounds
@@ -173,12 +174,14 @@ def _fitted_coefficients(directory) -> tuple[dict[str, np.ndarray], ProblemBound
     return {n: ritz.unpack(x)[0] for n, x in fits.items()}, ProblemBounds.thesis()
 
 
-def _outside(coefs, b) -> np.ndarray:
-    """True where a coefficient lies outside Table IV.5's range."""
-    return (coefs < b.coef_lower) | (coefs > b.coef_upper)
+def _outside(coefs, b, tol: float = 0.0) -> np.ndarray:
+    """True where a coefficient lies outside Table IV.5's range by more than ``tol`` of its
+    width."""
+    margin = tol * (b.coef_upper - b.coef_lower)
+    return (coefs < b.coef_lower - margin) | (coefs > b.coef_upper + margin)
 
 
-def table_iv5_check(directory=None) -> pd.DataFrame:
+def table_iv5_check(directory=None, *, tol: float = TOLERANCE) -> pd.DataFrame:
     """Table IV.5 against the range of the reconstruction's fitted push-off coefficients.
 
     The thesis took "the minimum and maximum values from the trials, for each polynomial
@@ -190,15 +193,19 @@ def table_iv5_check(directory=None) -> pd.DataFrame:
     pandas.DataFrame
         Index (coordinate ``x1``..``x7``, coefficient ``a0``..``a5``); columns ``thesis_min``,
         ``thesis_max``, ``trials_min``, ``trials_max`` (over the three trials), ``outside``
-        (trials whose coefficient lies outside the thesis's range) and ``departure``: the
-        larger distance of the trials' range ends from the thesis's, in units of the thesis's
-        range width.
+        (trials whose coefficient lies outside the thesis's range by more than ``tol`` of its
+        width), ``departure``: the larger distance of the trials' range ends from the
+        thesis's, in units of the thesis's range width, and ``matched``: ``departure <= tol``
+        (both ends reproduced within the tolerance).
+    tol : float, keyword-only
+        The tolerance, a fraction of each range's width
+        (:data:`vaultlib.synthetic.pushoff.TOLERANCE`, the one the reconstruction is built to).
     """
     fitted, b = _fitted_coefficients(directory)
     coefs = np.array(list(fitted.values()))  # (3, 7, 6)
     lo, hi = coefs.min(axis=0), coefs.max(axis=0)
     width = b.coef_upper - b.coef_lower
-    outside = _outside(coefs, b).sum(axis=0)
+    outside = _outside(coefs, b, tol).sum(axis=0)
     departure = np.maximum(np.abs(lo - b.coef_lower), np.abs(hi - b.coef_upper)) / width
     index = pd.MultiIndex.from_product(
         [[f"x{i + 1}" for i in range(7)], [f"a{k}" for k in range(6)]],
@@ -212,6 +219,7 @@ def table_iv5_check(directory=None) -> pd.DataFrame:
             "trials_max": hi.ravel(),
             "outside": outside.ravel(),
             "departure": departure.ravel(),
+            "matched": departure.ravel() <= tol + 1e-9,
         },
         index=index,
     )
@@ -243,7 +251,110 @@ def table_iv4_check(directory=None) -> pd.DataFrame:
     return pd.DataFrame(rows).T.astype({"violated": int, "worst": float, "t_c": float})
 
 
-def coefficients_outside(directory=None) -> pd.Series:
-    """Per trial, how many of its 42 fitted push-off coefficients lie outside Table IV.5."""
+def coefficients_outside(directory=None, *, tol: float = 0.0) -> pd.Series:
+    """Per trial, how many of its 42 fitted push-off coefficients lie outside Table IV.5 (by
+    more than ``tol`` of the range's width; 0: at any distance)."""
     fitted, b = _fitted_coefficients(directory)
-    return pd.Series({n: int(_outside(c, b).sum()) for n, c in fitted.items()}, name="outside")
+    return pd.Series({n: int(_outside(c, b, tol).sum()) for n, c in fitted.items()},
+                     name="outside")  # fmt: skip
+
+
+def cop_range(directory=None, *, threshold: float = 0.05, body: BodyModel | None = None):
+    """Where the centre of pressure lies on the hand while the hands push.
+
+    Parameters
+    ----------
+    threshold : float, keyword-only
+        The vertical reaction, as a fraction of body weight, above which the centre of
+        pressure is counted (as it nears 0 at take-off, the offset is a ratio of small
+        numbers).
+
+    Returns
+    -------
+    pandas.DataFrame
+        Index trial; ``min`` and ``max`` (m, from the wrist, forward positive: the fingertips
+        are at :data:`vaultlib.synthetic.build.HAND_LENGTH`), ``peak_fy_bw`` (the largest
+        vertical reaction in body weights).
+    """
+    body = thesis_body() if body is None else body
+    weight = body.total_mass * G
+    rows = {}
+    for name in TRIALS:
+        _, force, offset = reaction_force(load_truth(name, directory), body=body)
+        pushing = force[:, 1] > threshold * weight
+        rows[name] = {"min": float(offset[pushing].min()), "max": float(offset[pushing].max()),
+                      "peak_fy_bw": float(force[:, 1].max() / weight)}  # fmt: skip
+    return pd.DataFrame(rows).T
+
+
+def contact_angle_reach(*, n_grid: int = 9, body: BodyModel | None = None) -> tuple[float, float]:
+    """The hand-to-CM angle (rad) a pose can have at hand contact inside Table IV.5's a0 ranges.
+
+    AHC depends only on the angles x3..x7 at hand contact, which Table IV.5's constant terms
+    bound. The extremes over that box: the best of an ``n_grid``**5 grid, polished by a bounded
+    quasi-Newton search.
+
+    Returns
+    -------
+    (low, high) : float
+        Table IV.1's AHC of a trial outside it cannot be reproduced by a fit inside IV.5.
+    """
+    from scipy.optimize import minimize
+
+    from vaultlib.optimize.implicit import ProblemBounds
+
+    body = thesis_body() if body is None else body
+    b = ProblemBounds.thesis()
+    lo, hi = b.coef_lower[2:, 0], b.coef_upper[2:, 0]
+    axes = [np.linspace(a, c, n_grid) for a, c in zip(lo, hi, strict=True)]
+    grid = np.stack(np.meshgrid(*axes, indexing="ij"), axis=-1).reshape(-1, 5)
+
+    def angle(x):
+        x = np.atleast_2d(x)
+        q = np.column_stack([np.zeros((len(x), 2)), x])
+        return kin.hand_cm_angle(q, body)
+
+    ends = []
+    for sign in (1.0, -1.0):
+        x0 = grid[int(np.argmin(sign * angle(grid)))]
+        box = list(zip(lo, hi, strict=True))
+        res = minimize(lambda x, s=sign: s * float(angle(x)[0]), x0, bounds=box, method="L-BFGS-B")
+        ends.append(float(angle(res.x)[0]))
+    return ends[0], ends[1]
+
+
+def hip_height_study(
+    directory=None, *, lams=(0.7, 0.8, 0.9, 1.0), delays=(0.0, 0.03, 0.06, 0.09, 0.12),
+    body: BodyModel | None = None,
+) -> pd.DataFrame:  # fmt: skip
+    """The thesis's HCM - HJGD against the postflight's shape, from each trial's take-off.
+
+    The reconstruction tucks at take-off (delay 0) as deeply as 1.5 trunk turns need. Here the
+    postflight is flown again from the same take-off state for every tuck depth ``lams`` (of
+    :data:`vaultlib.synthetic.build.TUCK`) and every tuck delay ``delays`` (s after take-off):
+    does any shape that still turns 1.5 somersaults put the hip's maximum below the CM's peak
+    as the thesis's Table IV.1 does (HCM - HJGD = 0.057 to 0.081 m)?
+
+    Returns
+    -------
+    pandas.DataFrame
+        Index (trial, lam, delay); ``turns`` (trunk revolutions over TPSF), ``b`` (HCM - HJGD,
+        m, HJGD the highest hip of the postflight) and ``hip_cm`` (the largest hip-to-CM
+        distance of the postflight, m).
+    """
+    from vaultlib.synthetic.build import postflight_motion, trunk_turns
+
+    body = thesis_body() if body is None else body
+    rows = []
+    for name in TRIALS:
+        truth = load_truth(name, directory)
+        t, q, qd = postflight(truth)
+        takeoff = (q[0], qd[0])
+        for lam in lams:
+            for delay in delays:
+                qq = postflight_motion(takeoff, t - t[0], body, lam=lam, delay=delay, rtol=1e-9)[0]
+                cm, hip = kin.center_of_mass(qq, body), kin.q_to_joints(qq, body)[:, 3]
+                rows.append((name, lam, delay, trunk_turns(qq), cm[:, 1].max() - hip[:, 1].max(),
+                             float(np.hypot(*(hip - cm).T).max())))  # fmt: skip
+    df = pd.DataFrame(rows, columns=["trial", "lam", "delay", "turns", "b", "hip_cm"])
+    return df.set_index(["trial", "lam", "delay"])

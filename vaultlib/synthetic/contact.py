@@ -21,7 +21,7 @@ from dataclasses import dataclass
 
 import numpy as np
 from scipy.interpolate import BSpline
-from scipy.optimize import minimize
+from scipy.optimize import linprog, minimize
 from threadpoolctl import threadpool_limits
 
 from vaultlib import thesis
@@ -35,6 +35,15 @@ END_TARGETS = ("HCMTO", "HVTO", "VVTO", "AMPSF", "AHD")
 # a neutral configuration (x1..x7) at hand contact and at take-off, only to start the solver
 TAKEOFF_MARGIN = 0.03  # rad inside Table IV.8's angle ranges at take-off
 STAGES = ("kinematic", "cop", "hard")  # the staged start, see solve_contact
+# phase-one stages, used before STAGES when a start is far from feasible: the squared
+# violations of the targets ("targets", with the linear bounds held) or of the
+# centre-of-pressure and friction bounds ("reaction", with the targets held) as the objective;
+# sequential linear programmes on the L1 violations of everything ("slp"); least squares of
+# the fitted quintics' excess over their ``pushoff`` intervals, everything else held ("pushoff")
+PHASE_ONE = ("targets", "reaction", "slp", "pushoff")
+# the largest violation (SI units of the targets, N of the reaction rows) a smoothness stage may
+# leave: its result is kept when it holds every constraint to this, or better than its start
+FEASIBILITY = 1e-7
 _GUESS_START = np.array([2.70, 1.40, 0.85, -0.10, 0.90, 0.30, -0.20])
 _GUESS_END = np.array([2.75, 1.42, 1.60, -0.25, 0.60, 0.00, -0.10])
 
@@ -105,15 +114,19 @@ def _endpoint_fun(targets: dict, const, scale_h: float):
     return fun
 
 
-def _dynamics_fun(const, cop: float, friction: float | None):
+def _dynamics_fun(const, cop: tuple[float, float], friction: float | None, floor=0.0):
     weight = const.mass * G
+    behind, ahead = cop
 
     def fun(q, qd, qdd):
         o = centroidal(q, qd, qdd, const)
         fx, fy, m = o["F"][:, 0], o["F"][:, 1], o["cop_moment"]
-        rows = [cop * fy - m, cop * fy + m]
+        rows = [ahead * fy - m, m - behind * fy]  # behind <= s <= ahead, s F_y = m
         if friction is not None:
             rows += [friction * fy - fx, friction * fy + fx]
+        # the push, at least floor body weights (complex_step_jacobian stacks copies of the
+        # points: the floor repeats with them)
+        rows.append(fy - np.resize(floor, fy.shape) * weight)
         return np.stack(rows, -1) / weight
 
     return fun
@@ -136,7 +149,15 @@ def _derivative_map(knots: np.ndarray, degree: int) -> np.ndarray:
     return d
 
 
-def _linear_bounds(knots, tc, postflight_lower, postflight_upper, mode: str, n_grid: int):
+def _linear_bounds(
+    knots,
+    tc,
+    postflight_lower,
+    postflight_upper,
+    mode: str,
+    n_grid: int,
+    implicit: tuple[np.ndarray, np.ndarray],
+):
     """Table IV.4's bounds as linear rows on the coefficients, scaled to the bound widths.
 
     ``mode="hull"``: a B-spline lies inside the convex hull of its coefficients, so bounding
@@ -144,7 +165,7 @@ def _linear_bounds(knots, tc, postflight_lower, postflight_upper, mode: str, n_g
     velocity and acceleration inside the bounds at every instant (sufficient, conservative).
     ``mode="grid"``: the bounds at ``n_grid`` instants on [0, tc].
     """
-    lower, upper = thesis.implicit_bounds()  # (3, 7)
+    lower, upper = implicit  # (3, 7)
     nb = len(knots) - DEGREE - 1
     if mode == "hull":
         d1 = _derivative_map(knots, DEGREE)
@@ -174,6 +195,119 @@ def _linear_bounds(knots, tc, postflight_lower, postflight_upper, mode: str, n_g
     return a / width[:, None], lo / width, hi / width
 
 
+def _key(info: dict, stage: str) -> str:
+    """``stage``, or ``stage_2``, ``stage_3``... when a stage runs again."""
+    k, key = 1, stage
+    while key in info:
+        k += 1
+        key = f"{stage}_{k}"
+    return key
+
+
+def fit_map(knots: np.ndarray, tc: float, dt: float) -> np.ndarray:
+    """Matrix (6, n_coef) taking a coordinate's B-spline coefficients to the coefficients of
+    the quintic fitted to it by least squares at the frames 0, dt, ... < tc: the thesis's fit
+    of the contact rows (:func:`vaultlib.optimize.starts.fit_trial`), which is linear."""
+    t = dt * np.arange(round(tc / dt))
+    return np.linalg.pinv(np.vander(t, 6, increasing=True)) @ _basis(knots, t)[0]
+
+
+def _pushoff_rows(knots, tc, dt, lower, upper):
+    """Linear rows: the fitted quintics' coefficients (7, 6) inside [lower, upper], each row
+    scaled by its Table IV.5 range width."""
+    fmap = fit_map(knots, tc, dt)  # (6, nb)
+    box_lo, box_hi = thesis.coefficient_bounds()
+    width = (box_hi - box_lo).ravel()
+    nb = fmap.shape[1]
+    a = np.zeros((7, 6, nb, 7))
+    for c in range(7):
+        a[c, :, :, c] = fmap
+    a = a.reshape(42, -1)
+    return a / width[:, None], np.ravel(lower) / width, np.ravel(upper) / width
+
+
+def _slp(
+    x, eq, dyn, misplaced, hard, soft, *, maxiter: int, weight: float = 1e3, radius: float = 0.05
+):
+    """Phase one by sequential linear programming.
+
+    Each step minimises, to first order, ``weight`` x the L1 violation of the targets, the
+    placement and the reaction bounds, plus the L1 violation of the ``soft`` linear rows,
+    inside the ``hard`` linear rows and a trust region (m, rad on the coefficients); a step is
+    taken when the true merit falls. ``hard`` and ``soft`` are ``(a, lo, hi)``.
+
+    Returns the point and a report: ``merit``, ``hard`` (the L1 violation of the targets and
+    reaction), ``soft``, ``nit``.
+    """
+    n = x.size
+    a_h, lo_h, hi_h = hard
+    a_s, lo_s, hi_s = soft
+
+    def parts(x):
+        h = (float(np.abs(eq(x)[0]).sum()) + abs(misplaced(x))
+             + float(-np.minimum(dyn(x)[0], 0).sum()))  # fmt: skip
+        v = a_s @ x
+        return h, float((np.maximum(lo_s - v, 0) + np.maximum(v - hi_s, 0)).sum())
+
+    def merit(x):
+        h, s = parts(x)
+        return weight * h + s
+
+    hx = a_h @ x
+    if (hx < lo_h).any() or (hx > hi_h).any():  # start inside the hard rows: nearest in L1
+        m = len(a_h)
+        a_ub = np.block([[a_h, np.zeros((m, n))], [-a_h, np.zeros((m, n))],
+                         [np.eye(n), -np.eye(n)], [-np.eye(n), -np.eye(n)]])  # fmt: skip
+        b_ub = np.concatenate([hi_h, -lo_h, x, -x])
+        res = linprog(np.r_[np.zeros(n), np.ones(n)], A_ub=a_ub, b_ub=b_ub,
+                      bounds=[(None, None)] * n + [(0, None)] * n, method="highs")  # fmt: skip
+        if res.status != 0:
+            raise ValueError(f"the linear bounds of the push-off admit no motion: {res.message}")
+        x = res.x[:n]
+    current = merit(x)
+    nit = 0
+    first = np.zeros((1, n))
+    first[0, 0] = 1.0
+    for step in range(1, maxiter + 1):
+        nit = step
+        if radius < 1e-9 or parts(x)[0] < 1e-10 and parts(x)[1] < 1e-10:
+            break
+        r, jr = eq(x)
+        r, jr = np.append(r, misplaced(x)), np.vstack([jr, first])
+        d, jd = dyn(x)
+        ne, nd, ns = len(r), len(d), len(a_s)
+        z = np.zeros
+        # variables: dz (n), te >= |r + jr dz| (ne), td >= -(d + jd dz) (nd), ts (ns) >= the
+        # soft rows' excess; te, td, ts >= 0
+        a_ub = np.block([
+            [jr, -np.eye(ne), z((ne, nd)), z((ne, ns))],
+            [-jr, -np.eye(ne), z((ne, nd)), z((ne, ns))],
+            [-jd, z((nd, ne)), -np.eye(nd), z((nd, ns))],
+            [a_s, z((ns, ne + nd)), -np.eye(ns)],
+            [-a_s, z((ns, ne + nd)), -np.eye(ns)],
+            [a_h, z((len(a_h), ne + nd + ns))],
+            [-a_h, z((len(a_h), ne + nd + ns))],
+        ])  # fmt: skip
+        sx, hx = a_s @ x, a_h @ x
+        b_ub = np.concatenate([-r, r, d, hi_s - sx, sx - lo_s, hi_h - hx, hx - lo_h])
+        cost = np.concatenate([z(n), np.full(ne + nd, weight), np.ones(ns)])
+        bounds = [(-radius, radius)] * n + [(0, None)] * (ne + nd + ns)
+        res = linprog(cost, A_ub=a_ub, b_ub=b_ub, bounds=bounds, method="highs")
+        if res.status != 0:
+            radius /= 4
+            continue
+        trial = x + res.x[:n]
+        value = merit(trial)
+        if value < current:
+            ratio = (current - value) / max(current - res.fun, 1e-300)
+            x, current = trial, value
+            radius = min(radius * 2, 1.0) if ratio > 0.75 else radius
+        else:
+            radius /= 4
+    h, s = parts(x)
+    return x, {"merit": current, "hard": h, "soft": s, "nit": nit, "radius": radius}
+
+
 # One BLAS thread: the solve's products are small (threads only wait on each other: 19 s of CPU
 # with two OpenBLAS threads on two cores, 1.7 s with one) and a threaded product rounds
 # differently, so data/trials would depend on the machine's number of cores.
@@ -184,7 +318,8 @@ def solve_contact(
     *,
     n_coef: int = 10,
     n_colloc: int = 80,
-    cop: float = 0.10,
+    push_floor: float = 0.0,
+    cop: tuple[float, float] = (-0.10, 0.10),
     friction: float = 0.6,
     margin: float = 1.0,
     bounds: str = "hull",
@@ -192,6 +327,10 @@ def solve_contact(
     maxiter: int = 400,
     stages: tuple | None = None,
     wrist_x: float | None = None,
+    implicit: tuple[np.ndarray, np.ndarray] | None = None,
+    pushoff: tuple[np.ndarray, np.ndarray] | None = None,
+    start: ContactMotion | None = None,
+    fit_dt: float = 0.01,
 ) -> ContactMotion:
     """Solve the contact phase for one trial's Table IV.1 values.
 
@@ -204,8 +343,13 @@ def solve_contact(
         B-spline coefficients per coordinate.
     n_colloc : int, keyword-only
         Collocation points of the dynamics on [0, tc) (at tc: F = 0 and dH/dt = 0).
-    cop : float, keyword-only
-        Largest distance (m) of the centre of pressure from the wrist.
+    push_floor : float, keyword-only
+        Least vertical reaction (body weights) at the collocation points of the first half of
+        the contact: the force is imposed only at those points, and where it nears zero
+        just after hand contact a floor keeps it from pulling between them.
+    cop : (behind, ahead), keyword-only
+        Where the centre of pressure may lie (m from the wrist along x, forward positive):
+        ``behind * F_y <= s F_y <= ahead * F_y``.
     friction : float, keyword-only
         Friction coefficient bounding |F_x| / F_y.
     margin : float, keyword-only
@@ -222,7 +366,19 @@ def solve_contact(
         The staged start, default ``STAGES``: "kinematic" (Table IV.1 targets and bounds
         only), "cop" (+ centre of pressure, F(tc) = 0), "hard" (+ friction). A stage's result
         is kept only if it violates the constraints no more than its start (SLSQP returns its
-        last iterate, and "iteration limit" often still ends at a feasible point).
+        last iterate, and "iteration limit" often still ends at a feasible point). Phase-one
+        stages (``PHASE_ONE``) may come first; once a smoothness stage runs, the ``pushoff``
+        intervals become hard rows at the values reached.
+    implicit : (lower, upper), each shape (3, 7), optional, keyword-only
+        Table IV.4's position, velocity and acceleration bounds (default: the thesis's).
+    pushoff : (lower, upper), each shape (7, 6), optional, keyword-only
+        Target intervals of the quintic fitted to the motion's frames (the thesis's fit,
+        :func:`fit_map`), each coefficient x1..x7 by power 0..5: the "slp" and "pushoff"
+        stages pull the fit into them (soft rows, scaled by Table IV.5's widths).
+    start : ContactMotion, optional, keyword-only
+        A motion to start from (least squares onto this solve's knot vector).
+    fit_dt : float, keyword-only
+        The frame interval (s) of the fit ``pushoff`` refers to.
     wrist_x : float, optional, keyword-only
         The wrist's x (m) at hand contact. Little else fixes where the vault stands along the
         film's x axis: the targets are velocities, heights and angles, the objective (the
@@ -244,16 +400,21 @@ def solve_contact(
     if not lo_c <= tc <= hi_c:
         raise ValueError(f"targets['THC'] = {tc} s is outside Table IV.4's [{lo_c}, {hi_c}]")
     const = chain_constants(body)
-    cop, friction = margin * cop, margin * friction
+    cop, friction = (margin * cop[0], margin * cop[1]), margin * friction
     knots = clamped_knots(tc, n_coef)
     scale_h = 100.0
     ends = _basis(knots, np.array([0.0, tc]))
     tcol = np.linspace(0.0, tc, n_colloc + 1)[:-1]  # t_c itself: F = 0 and dH/dt = 0 above
+    floor = np.where(tcol < tc / 2, push_floor, 0.0)  # (n_colloc,)
     bcol = _basis(knots, tcol)
     post = thesis.table("IV.8").xs("position", level="kind")
+    implicit = thesis.implicit_bounds() if implicit is None else implicit
     a_lin, lo_lin, hi_lin = _linear_bounds(
-        knots, tc, post["min"].to_numpy(), post["max"].to_numpy(), bounds, n_grid
+        knots, tc, post["min"].to_numpy(), post["max"].to_numpy(), bounds, n_grid, implicit
     )
+    soft_rows = (np.zeros((0, 7 * n_coef)), np.zeros(0), np.zeros(0))
+    if pushoff is not None:
+        soft_rows = _pushoff_rows(knots, tc, fit_dt, *pushoff)
     grid = np.linspace(0.0, tc, 200)
     b2 = _basis(knots, grid)[2]
     wq = np.full(len(grid), grid[1] - grid[0])
@@ -282,13 +443,16 @@ def solve_contact(
     def dyn(x, fr):
         key = ("dyn", fr, x.tobytes())
         if key not in cache:
-            fun = _dynamics_fun(const, cop, fr)
+            fun = _dynamics_fun(const, cop, fr, floor)
             if len(cache) > 8:
                 cache.clear()
             cache[key] = _chain(complex_step_jacobian(fun, *states(x, bcol)), bcol)
         return cache[key]
 
     guess = _GUESS_START[None] + np.linspace(0, 1, n_coef)[:, None] * (_GUESS_END - _GUESS_START)
+    if start is not None:  # a motion to start from, by least squares on this knot vector
+        grid_s = np.linspace(0.0, tc, 400)
+        guess = np.linalg.lstsq(_basis(knots, grid_s)[0], start.state(grid_s)[0], rcond=None)[0]
     if wrist_x is not None:  # the start already meets the placement
         guess[:, 0] += float(wrist_x) - guess[0, 0]
     x = guess.ravel()
@@ -314,6 +478,27 @@ def solve_contact(
         else [{"type": "eq", "fun": lambda x: np.array([misplaced(x)]), "jac": lambda x: first}]
     )
     stages = list(STAGES if stages is None else stages)
+
+    def targets_misfit(x):
+        value, jac = eq(x)
+        off = misplaced(x)
+        grad = 2 * value @ jac
+        grad[0] += 2 * off
+        return float(value @ value + off**2), grad
+
+    soft_held = {"done": False}
+
+    def soft_misfit(x):
+        a, lo, hi = soft_rows
+        v = a @ x
+        excess = np.maximum(v - hi, 0) - np.maximum(lo - v, 0)
+        return float(excess @ excess), 2 * excess @ a
+
+    def reaction_misfit(x):
+        value, jac = dyn(x, friction)
+        short = np.minimum(value, 0.0)
+        return float(short @ short), 2 * short @ jac
+
     info = {}
 
     dynamics = {  # centre of pressure only ("cop") or with friction ("hard")
@@ -325,21 +510,68 @@ def solve_contact(
         for stage, fr in (("cop", None), ("hard", friction))
     }
 
-    def violation(x):
-        lin_margin = min((a_lin @ x - lo_lin).min(), (hi_lin - a_lin @ x).min())
-        return max(float(np.abs(eq(x)[0]).max()), abs(misplaced(x)),
-                   -float(dyn(x, friction)[0].min()), -float(lin_margin))  # fmt: skip
+    def violation(x, held: str = "hard"):
+        """The worst violation of what stage ``held`` holds as constraints."""
+        parts = [-float(min((a_lin @ x - lo_lin).min(), (hi_lin - a_lin @ x).min()))]
+        if held != "targets":
+            parts += [float(np.abs(eq(x)[0]).max()), abs(misplaced(x))]
+        if held not in PHASE_ONE or held == "pushoff":
+            parts.append(-float(dyn(x, friction)[0].min()))
+        return max(parts)
 
     for stage in stages:
-        if stage not in STAGES:
-            raise ValueError(f"stages must be taken from {STAGES}, got {stage!r}")
-        cons = [eqc, *placed, *lin] + ([dynamics[stage]] if stage in dynamics else [])
-        res = minimize(objective, x, jac=True, method="SLSQP", constraints=cons,
+        if stage not in STAGES + PHASE_ONE:
+            raise ValueError(f"stages must be taken from {STAGES + PHASE_ONE}, got {stage!r}")
+        if stage == "slp":
+            x, info[_key(info, stage)] = _slp(x, eq, lambda x: dyn(x, friction), misplaced,
+                                  (a_lin, lo_lin, hi_lin), soft_rows, maxiter=maxiter)  # fmt: skip
+            continue
+        if stage in STAGES and len(soft_rows[0]) and not soft_held["done"]:
+            # the smoothness stages hold what the phase-one stages reached on the soft rows
+            reached = soft_rows[0] @ x
+            a_lin = np.vstack([a_lin, soft_rows[0]])
+            lo_lin = np.concatenate([lo_lin, np.minimum(soft_rows[1], reached)])
+            hi_lin = np.concatenate([hi_lin, np.maximum(soft_rows[2], reached)])
+            lin = [
+                {
+                    "type": "ineq",
+                    "fun": lambda x, a=a_lin, lo=lo_lin: a @ x - lo,
+                    "jac": lambda x, a=a_lin: a,
+                },
+                {
+                    "type": "ineq",
+                    "fun": lambda x, a=a_lin, hi=hi_lin: hi - a @ x,
+                    "jac": lambda x, a=a_lin: -a,
+                },
+            ]
+            soft_held["done"] = True
+        if stage == "pushoff":
+            fun = soft_misfit
+            cons = [eqc, *placed, *lin, dynamics["hard"]]
+        elif stage == "targets":
+            fun, cons = targets_misfit, lin
+        elif stage == "reaction":
+            fun, cons = reaction_misfit, [eqc, *placed, *lin]
+        else:
+            fun = objective
+            cons = [eqc, *placed, *lin] + ([dynamics[stage]] if stage in dynamics else [])
+        res = minimize(fun, x, jac=True, method="SLSQP", constraints=cons,
                        options={"maxiter": maxiter, "ftol": 1e-12})  # fmt: skip
-        better = violation(res.x) <= max(violation(x), 1e-8)
+        if stage in PHASE_ONE:  # kept when it fits better and holds what it held
+            better = fun(res.x)[0] < fun(x)[0] and violation(res.x, stage) <= max(
+                violation(x, stage), 1e-8
+            )
+        else:
+            better = violation(res.x) <= max(violation(x), FEASIBILITY)
         x = res.x if better else x  # SLSQP returns its last iterate, which may have wandered
-        info[stage] = {"success": bool(res.success), "message": str(res.message),
-                       "nit": int(res.nit), "kept": bool(better)}  # fmt: skip
+        info[_key(info, stage)] = {
+            "success": bool(res.success),
+            "message": str(res.message),
+            "nit": int(res.nit),
+            "kept": bool(better),
+            "violation": violation(res.x, stage),
+            "misfit": float(fun(res.x)[0]),
+        }
     info["max_equality_residual"] = float(np.abs(eq(x)[0]).max())
     info["min_dynamics_margin"] = float(dyn(x, friction)[0].min())
     info["min_bound_margin"] = float(min((a_lin @ x - lo_lin).min(), (hi_lin - a_lin @ x).min()))
