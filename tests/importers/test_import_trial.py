@@ -279,13 +279,18 @@ def test_missing_and_unrecognised_files(tmp_path):
         importers.import_trial(path)
     for name in importers.FORMATS:  # every format read is named, not the text ones only
         assert repr(name) in str(err.value)
-    assert len(importers.FORMATS) == 8 and "--format" in str(err.value)
+    assert len(importers.FORMATS) == 9 and "--format" in str(err.value)
 
 
-def test_a_kinovea_annotation_file_is_named_as_not_read(tmp_path):
+def test_a_kinovea_annotation_file_is_detected_and_a_truncated_one_named(tmp_path):
     kva = tmp_path / "jump.kva"
     kva.write_text('<?xml version="1.0" encoding="utf-8"?>\n<KinoveaVideoAnalysis>\n'
                    "<FormatVersion>2.0</FormatVersion>\n</KinoveaVideoAnalysis>\n")  # fmt: skip
     with pytest.raises(TrialFormatError, match=r"jump\.kva: a Kinovea annotation file \(\.kva\) "
-                       r"is not read here: .*export its trajectories.*kinovea-xml"):  # fmt: skip
+                       r"without <AverageTimeStampsPerFrame>"):  # fmt: skip
         importers.read_tracks(kva)
+    other = tmp_path / "notes.kva"
+    other.write_text('<?xml version="1.0"?>\n<Workbook/>\n')
+    words = r"notes\.kva: expected a Kinovea annotation file \(\.kva\), whose root element is "
+    with pytest.raises(TrialFormatError, match=words + "<KinoveaVideoAnalysis>; found <Workbook>"):
+        importers.read_tracks(other)

@@ -110,3 +110,133 @@ def test_real_labelled_files_refuse_two_videos_and_a_frame_labelled_twice(tmp_pa
                                + src[4:]) + "\n")  # fmt: skip
     with pytest.raises(TrialFormatError, match=r"image\.csv: row 4: 'frame_a\.png' is neither"):
         read_tracks(image)
+
+
+KINOVEA = REAL / "kinovea"
+KVA = KINOVEA / "kinovea_sample_complete.kva"  # Kinovea 0.8.16's sample, 60 (59.94) frames/s
+KVA_FPS = 59.94  # the file states no rate; its UserTime (hundredths) step is 1/60 s
+
+
+def kva_tracks(path: Path) -> list[dict]:
+    """What the .kva itself says of each track, read with the standard library."""
+    import xml.etree.ElementTree as ET
+
+    root = ET.parse(path).getroot()
+    per_frame = float(root.findtext("AverageTimeStampsPerFrame"))
+    out = []
+    for track in root.iter("Track"):
+        points = track.findall("TrackPointList/TrackPoint")
+        out.append({
+            "name": track.find("MainLabel").get("Text"),
+            "unit": track.find("TrackPointList").get("UserUnitLength"),
+            "count": int(track.find("TrackPointList").get("Count")),
+            "start": round(float(track.findtext("TimePosition")) / per_frame),
+            "xy": [[float(p.get("UserXInvariant")), float(p.get("UserYInvariant"))]
+                   for p in points],
+        })  # fmt: skip
+    keys = len(root.findall("Keyframes/Keyframe"))
+    return out, keys
+
+
+def test_the_kinovea_corpus_is_there_with_its_provenance():
+    listed = (REAL / "PROVENANCE.md").read_text()
+    files = sorted(KINOVEA.iterdir())
+    assert {p.suffix for p in files} == {".kva", ".xml", ".txt"}
+    for path in files:
+        assert f"`{path.relative_to(REAL).as_posix()}`" in listed, f"{path.name}: no provenance"
+
+
+def test_a_real_kva_is_read_with_its_tracks_frames_and_units():
+    want, keys = kva_tracks(KVA)
+    tracks = read_tracks(KVA, fps=KVA_FPS)
+    assert tracks.tool == "kinovea-kva" and tracks.names == tuple(t["name"] for t in want)
+    assert tracks.units == "pixel" and want[0]["unit"] == "px" and tracks.y_down is False
+    for p, t in enumerate(want):
+        present = ~np.isnan(tracks.xy[:, p]).any(axis=-1)
+        assert present.sum() == t["count"] == len(t["xy"])
+        assert tracks.frames[present][0] == t["start"]  # its TimePosition, in frames
+        assert (np.diff(tracks.frames[present]) == 1).all()
+        np.testing.assert_array_equal(tracks.xy[present, p], t["xy"])
+    np.testing.assert_allclose(np.diff(tracks.time), 1 / KVA_FPS)
+    # the key images, drawings and stopwatches are not dropped in silence
+    assert f"{keys} key images skipped" in tracks.notes
+    assert any("3 Angle" in n and "3 Line" in n for n in tracks.notes)
+    assert "2 stopwatches skipped" in tracks.notes
+
+
+def test_kinoveas_own_exports_of_the_real_kva_read_as_the_kva():
+    kva = read_tracks(KVA, fps=KVA_FPS)
+    xml = read_tracks(KINOVEA / "kinovea_sample_complete.xml", fps=KVA_FPS)
+    txt = read_tracks(KINOVEA / "kinovea_sample_complete.txt", fps=KVA_FPS)
+    assert xml.tool == "kinovea-xml" and txt.tool == "kinovea"
+    assert xml.names == kva.names and xml.units == "pixel"  # 'Label :' and 'Coords (x,y:px...'
+    for other in (xml, txt):  # 0.8 exports count each track's time from its first point
+        assert len(other.frames) == len(kva.frames) and other.frames[0] == 0
+        np.testing.assert_array_equal(other.xy, kva.xy)
+    # the workbook's other tables are skipped and named, with their rows
+    text = (KINOVEA / "kinovea_sample_complete.xml").read_text(encoding="utf-8")
+    for table, rows in (("Key Images", 9), ("Points", 1), ("Lines", 1), ("Angles", 3),
+                        ("Stopwatches", 2)):  # fmt: skip
+        assert f'String">{table}</Data>' in text
+        assert any(f"table {table!r} skipped ({rows} rows" in n for n in xml.notes), table
+
+
+def test_a_real_kva_without_tracks_and_a_wrong_rate_are_refused():
+    simple = KINOVEA / "kinovea_sample_simple.kva"
+    words = r"kinovea_sample_simple\.kva: a Kinovea annotation file \(\.kva\) with no trajectory "
+    with pytest.raises(TrialFormatError, match=words + r".*found: 1 key images skipped.*1 Angle"):
+        read_tracks(simple)
+    with pytest.raises(TrialFormatError, match=r"complete\.kva: this \.kva \(Kinovea 0\.8\) states "
+                       "no frame rate.*pass fps="):  # fmt: skip
+        read_tracks(KVA)
+    with pytest.raises(TrialFormatError, match=r"complete\.kva: track 'Traj', point 3: Kinovea "
+                       r"wrote the time 0:00:00:03 but at 25 frames/s"):  # fmt: skip
+        read_tracks(KVA, fps=25)
+
+
+def test_real_kva_files_broken_the_way_files_break_are_refused_naming_what(tmp_path):
+    text = KVA.read_text(encoding="utf-8-sig")
+    cut = tmp_path / "cut.kva"
+    cut.write_text(text.replace(">585;361;1502<", ">585;361<"), encoding="utf-8")
+    with pytest.raises(TrialFormatError, match=r"cut\.kva: track 'Traj', point 2: expected "
+                       r"'x;y;timestamp', got '585;361'"):  # fmt: skip
+        read_tracks(cut, fps=KVA_FPS)
+    truncated = tmp_path / "truncated.kva"
+    truncated.write_text(text[: text.index("<Tracks>") + 200], encoding="utf-8")
+    with pytest.raises(TrialFormatError, match=r"truncated\.kva: a Kinovea annotation file "
+                       r"\(\.kva\), but not well-formed XML"):  # fmt: skip
+        read_tracks(truncated, fps=KVA_FPS)
+    stated = tmp_path / "stated.kva"
+    stated.write_text(text.replace("<FirstTimeStamp>", "<CaptureFramerate>59.94</CaptureFramerate>"
+                                   "<FirstTimeStamp>"), encoding="utf-8")  # fmt: skip
+    assert read_tracks(stated).frames.tolist() == read_tracks(KVA, fps=KVA_FPS).frames.tolist()
+    with pytest.raises(TrialFormatError, match=r"stated\.kva: fps=25 was passed but the file's "
+                       r"<CaptureFramerate> says 59\.94"):  # fmt: skip
+        read_tracks(stated, fps=25)
+    # as Kinovea 2.1 writes it: pixels only, and a calibration this reader does not apply
+    pixels = re.sub(r' User\w+="[^"]*"', "", text).replace(">2.0<", ">2.1<")
+    raw = tmp_path / "raw.kva"
+    raw.write_text(pixels, encoding="utf-8")
+    tracks = read_tracks(raw, fps=KVA_FPS)
+    assert tracks.units == "pixel" and tracks.y_down is True
+    assert tracks.xy[~np.isnan(tracks.xy[:, 0, 0]), 0][1].tolist() == [585, 361]
+    line = ("<Calibration><CalibrationLine><Length>100</Length></CalibrationLine>"
+            "<Unit Abbreviation=\"cm\">Centimeters</Unit></Calibration><Keyframes>")  # fmt: skip
+    calibrated = tmp_path / "calibrated.kva"
+    calibrated.write_text(pixels.replace("<Keyframes>", line, 1), encoding="utf-8")
+    words = r"calibrated\.kva: this \.kva is calibrated \(<Calibration> holds <CalibrationLine>\)"
+    with pytest.raises(TrialFormatError, match=words + ".*export the trajectories to CSV"):
+        read_tracks(calibrated, fps=KVA_FPS)
+
+
+def test_a_real_kinovea_workbook_with_a_frame_removed_is_refused_at_its_line(tmp_path):
+    src = (KINOVEA / "kinovea_sample_complete.xml").read_text(encoding="utf-8")
+    rows = re.findall(r"<Row>.*?</Row>", src, flags=re.S)
+    victim = next(r for r in rows if ">348.00<" in r)
+    bad = tmp_path / "removed.xml"
+    bad.write_text(src.replace(victim, "", 1), encoding="utf-8")
+    with pytest.raises(TrialFormatError, match=r"removed\.xml: track 'Traj', line \d+: time 0\.05 "
+                       r"is not frame 2 at 59\.94 frames/s.*frames removed"):  # fmt: skip
+        read_tracks(bad, fps=KVA_FPS)
+    with pytest.raises(TrialFormatError, match=r"complete\.xml: Kinovea rounds its timecodes"):
+        read_tracks(KINOVEA / "kinovea_sample_complete.xml")

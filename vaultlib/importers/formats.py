@@ -72,6 +72,10 @@ class Tracks:
         The file read.
     low_confidence : dict
         Point name -> frame numbers (or row indices) blanked for a low likelihood (DeepLabCut).
+    notes : tuple of str
+        What the file holds besides trajectories and the reader skipped (Kinovea's key images,
+        lengths, angles, stopwatches...), one sentence each; recorded in the imported trial's
+        ``meta["import"]["skipped"]``.
     """
 
     names: tuple
@@ -83,6 +87,7 @@ class Tracks:
     tool: str
     source: str
     low_confidence: dict = field(default_factory=dict)
+    notes: tuple = ()
 
 
 def number(cell: str, *, source: str, where: str) -> float:

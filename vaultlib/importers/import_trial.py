@@ -58,16 +58,6 @@ def scale_from_length(p1, p2, length_m: float) -> float:
 
 def _detect(path) -> str:
     """The format of ``path`` (:data:`FORMATS`), or an error naming every format read."""
-    head = b""
-    if Path(path).is_file():
-        with open(path, "rb") as f:
-            head = f.read(4096)
-    if Path(path).suffix.lower() == ".kva" or b"<KinoveaVideoAnalysis" in head:
-        raise TrialFormatError(
-            f"{path}: a Kinovea annotation file (.kva) is not read here: open the video with it "
-            "in Kinovea and export its trajectories (to CSV, or to a spreadsheet), then import "
-            f"that file; the formats read are {', '.join(FORMATS)}"
-        )
     return registry.detect(path) or fmt.detect(path, formats=FORMATS)
 
 
@@ -302,7 +292,8 @@ def import_trial(
             "y_down": bool(y_down),
         }
         | ({"direction": direction} if direction != "left-to-right" else {}),  # fmt: skip
-        "import": {"tool": tracks.tool, "file": str(path), "joints": mapping, "events": how},
+        "import": {"tool": tracks.tool, "file": str(path), "joints": mapping, "events": how}
+        | ({"skipped": list(tracks.notes)} if tracks.notes else {}),
     }
     if mass is not None:
         meta["subject_mass_kg"] = float(mass)

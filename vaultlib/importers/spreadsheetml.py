@@ -1,16 +1,20 @@
 """Kinovea 0.8/0.9 "Export to spreadsheet" as an Excel 2003 XML workbook (SpreadsheetML).
 
-The workbook (``<?mso-application progid="Excel.Sheet"?>``, namespace
-``urn:schemas-microsoft-com:office:spreadsheet``) holds the same content as Kinovea's text
-export (:mod:`vaultlib.importers.kinovea`), one cell a value, one ``<Row>`` a line, in the first
-``<Worksheet>``:
+The layout is the one of Kinovea's stylesheet ``kva2msxml-en.xsl`` (github.com/Kinovea/Kinovea,
+``Tools/XML/Kva to Spreadsheets/``, GPL-2.0; read to learn the layout, nothing copied), which
+Kinovea 0.8 applied to the ``.kva``. The workbook (``<?mso-application progid="Excel.Sheet"?>``,
+namespace ``urn:schemas-microsoft-com:office:spreadsheet``) has, in its first ``<Worksheet>``,
+one cell a value and one ``<Row>`` a line, tables separated by an empty row:
 
-* title rows (``Kinovea ...``), and a block of key images: a row ``Key Images`` (French
-  ``Images clés``) then one row a key image, its title and its timecode; they are not points;
-* one block a track: a row with the track's name alone, an optional row stating the units
-  (``Coords (x,y:cm; t:time)``), a header row ``T`` (or ``Time``/``Temps``), ``X``, ``Y``, then
-  one row ``time x y`` a frame, where the time is a timecode ``h:mm:ss:cc`` (hundredths, so it
-  repeats above 100 frames/s), seconds, or frames; an empty row ends the block.
+* tables that are not trajectories, each a title row (``Key Images``, ``Points``, ``Lines``,
+  ``Angles``, ``Stopwatches``; French titles too), a header row (``Title``/``Name``, ``Time``,
+  ``Length (cm)``, ``Key Image``...) and its rows: skipped, and each listed (title, first line,
+  rows) in :attr:`Tracks.notes <vaultlib.importers.formats.Tracks>`;
+* one table a track: a row ``Track``, a row ``Label :`` and the track's name, a row stating the
+  units (``Coords (x,y:cm; t:time)``), a header ``x``, ``y``, ``t`` (the columns may come in
+  any order: Kinovea writes x, y, t), then one row a frame. An older layout, the track's name
+  alone and a header ``T X Y`` (``Time``/``Temps``), is read too. The time is a timecode
+  ``h:mm:ss:cc`` (hundredths, so it repeats above 100 frames/s), seconds, or frames.
 
 Rows are placed by their index in the block and the frame rate, as in the text export: a block
 with missing frames is refused, naming the track and the line. Cells skipped with ``ss:Index``
@@ -35,7 +39,9 @@ from vaultlib.importers.unit_names import canonical_units
 __all__ = ["read_kinovea_xml", "is_spreadsheetml", "worksheet_rows"]
 
 SS = "urn:schemas-microsoft-com:office:spreadsheet"
-_KEY_IMAGES = ("key images", "key image", "images cles", "image cle")
+# titles of Kinovea's tables that are not trajectories (English and French exports)
+_TABLES = ("key images", "key image", "images cles", "image cle", "points", "lines", "lignes",
+           "angles", "stopwatches", "chronometres", "chronos")  # fmt: skip
 _TIME = ("t", "time", "temps")
 
 
@@ -149,13 +155,14 @@ def read_kinovea_xml(path, *, time_unit: str | None = None, fps: float | None = 
     """Kinovea's SpreadsheetML export: tracks, in the file's units, placed by frame index."""
     rows, source = worksheet_rows(path)
     blocks: list[dict] = []
+    skipped: dict[str, list] = {}  # a table that is not a track -> [its rows, first line]
     units = None
     current = None
-    in_keys = False
+    skipping = None
     for line, cells in rows:
         filled = [c for c in cells if c]
         if not filled:
-            current, in_keys = None, False
+            current, skipping = None, None
             continue
         m = re.search(r"x\s*,\s*y\s*:\s*([^;)\s]+)", " ".join(filled), flags=re.I)
         if m:
@@ -165,44 +172,68 @@ def read_kinovea_xml(path, *, time_unit: str | None = None, fps: float | None = 
             units = unit
             continue
         first = _plain(filled[0])
-        if first in _KEY_IMAGES:
-            current, in_keys = None, True
+        if len(filled) == 1 and first in _TABLES:
+            current, skipping = None, filled[0]
+            skipped.setdefault(skipping, [-1, line])  # its header row is not counted
             continue
-        if in_keys:
-            continue  # a key image: title and timecode
-        if first in _TIME and len(filled) >= 3 and not _looks_numeric(filled[1]):
-            if [_plain(c)[:1] for c in filled[1:3]] != ["x", "y"]:
-                raise TrialFormatError(f"{source}: line {line}: expected a header 'T X Y', got "
-                                       f"{filled}")  # fmt: skip
+        if skipping is not None:
+            skipped[skipping][0] += 1  # a key image, point, line, angle or stopwatch
+            continue
+        if len(filled) == 1 and first == "track":  # Kinovea's block: "Track", "Label :", ...
+            current = {"name": None, "rows": [], "cols": None, "line": line}
+            blocks.append(current)
+            continue
+        if first == "label :" or first == "label:":
+            if current is None or current["name"] is not None or current["rows"]:
+                raise TrialFormatError(f"{source}: line {line}: a 'Label :' row not right "
+                                       "below a 'Track' row")  # fmt: skip
+            current["name"] = filled[1] if len(filled) > 1 else ""
+            continue
+        heads = [_plain(c) for c in filled]
+        if (len(filled) >= 2 and not any(_looks_numeric(c) for c in filled[:2])
+                and (first in _TIME or first[:1] == "x")):  # fmt: skip
+            keys = ["t" if h in _TIME else h[:1] for h in heads]
+            if len(keys) != 3 or sorted(keys) != ["t", "x", "y"]:
+                raise TrialFormatError(f"{source}: line {line}: expected a header of 't', 'x' "
+                                       f"and 'y', got {filled}")  # fmt: skip
             if current is None:
-                raise TrialFormatError(f"{source}: line {line}: a 'T X Y' header with no track "
-                                       "name above it")  # fmt: skip
-            current["header"] = True
+                raise TrialFormatError(f"{source}: line {line}: a {'/'.join(filled)} header "
+                                       "with no track name above it")  # fmt: skip
+            cols = {key: k for k, key in enumerate(keys)}
+            current["cols"] = (cols["t"], cols["x"], cols["y"])
             continue
         if len(filled) == 1 and not _looks_numeric(filled[0]):
             if first.startswith("kinovea"):
                 continue  # the title
-            current = {"name": filled[0], "rows": [], "header": False, "line": line}
+            current = {"name": filled[0], "rows": [], "cols": None, "line": line}
             blocks.append(current)
             continue
-        if current is None or not current["header"]:
+        if current is None or current["cols"] is None:
             raise TrialFormatError(
-                f"{source}: line {line}: data {filled[:3]} outside a track block (a row with "
-                "the track's name, then a 'T X Y' header)"
+                f"{source}: line {line}: data {filled[:3]} outside a track block (a 'Track' "
+                "row and 'Label :', or the track's name, then a header 'x y t' or 'T X Y')"
             )
         cells = cells[: max(k for k, c in enumerate(cells) if c) + 1]
-        if len(cells) != 3 or not cells[0]:
-            raise TrialFormatError(f"{source}: line {line}: expected 3 cells 'time x y', got "
+        if len(cells) != 3 or not all(cells):
+            raise TrialFormatError(f"{source}: line {line}: expected 3 cells (time, x, y), got "
                                    f"{cells}")  # fmt: skip
+        it, ix, iy = current["cols"]
         where = f"line {line}"
         if time_unit == "frames":
-            t = number(cells[0], source=source, where=where)
+            t = number(cells[it], source=source, where=where)
         else:
-            t = _timecode(cells[0], source=source, where=where)
+            t = _timecode(cells[it], source=source, where=where)
             t = t / 1000.0 if time_unit == "ms" else t
-        x = number(cells[1], source=source, where=where)
-        y = number(cells[2], source=source, where=where)
+        x = number(cells[ix], source=source, where=where)
+        y = number(cells[iy], source=source, where=where)
         current["rows"].append((line, t, x, y))
+    for k, b in enumerate(blocks):
+        if b["name"] is None or not b["name"].strip():
+            b["name"] = f"track {k + 1}"
+    notes = tuple(
+        f"line {first_line}: table {title!r} skipped ({n} rows; not a trajectory)"
+        for title, (n, first_line) in skipped.items()
+    )
     empty = [b for b in blocks if not b["rows"]]
     if empty:
         raise TrialFormatError(f"{source}: line {empty[0]['line']}: track {empty[0]['name']!r} "
@@ -218,14 +249,14 @@ def read_kinovea_xml(path, *, time_unit: str | None = None, fps: float | None = 
             f"{source}: Kinovea rounds its timecodes to hundredths, so rows are placed by frame "
             "index: pass fps= (frames/s; command line: --fps)"
         )
-    return _placed(blocks, fps, time_unit, units, source)
+    return _placed(blocks, fps, time_unit, units, source, notes)
 
 
 def _looks_numeric(text: str) -> bool:
     return bool(re.fullmatch(r"[-+]?[\d.,:eE+-]+", text.strip()))
 
 
-def _placed(blocks, fps, time_unit, units, source) -> Tracks:
+def _placed(blocks, fps, time_unit, units, source, notes) -> Tracks:
     starts, tracks = [], []
     for b in blocks:
         t = np.array([r[1] for r in b["rows"]])
@@ -263,4 +294,4 @@ def _placed(blocks, fps, time_unit, units, source) -> Tracks:
         xy[s - first : s - first + len(tr), p] = tr
     frames = np.arange(first, first + n, dtype=np.int64)
     names = tuple(b["name"] for b in blocks)
-    return Tracks(names, xy, frames, None, units, None, "kinovea-xml", source)
+    return Tracks(names, xy, frames, None, units, None, "kinovea-xml", source, notes=notes)
