@@ -124,7 +124,8 @@ def test_export_writes_one_file_a_trial(to, tmp_path, capsys):
     assert cli.main(["export", str(DATA), "--to", to, "-o", str(tmp_path)]) == 0
     assert sorted(p.name for p in tmp_path.iterdir()) == [f"trial{k}.{to}" for k in (1, 2, 3)]
     assert cli.main(["export", str(DATA), "--to", to, "-o", str(tmp_path)]) == 1
-    assert "nothing is overwritten" in capsys.readouterr().err
+    err = capsys.readouterr().err
+    assert "exists" in err and "nothing was written" in err and "--force" in err
 
 
 def test_import_accepts_unit_aliases_and_refuses_unknown_ones(tmp_path, capsys):
@@ -151,5 +152,5 @@ def test_optimize_reports_the_limits_of_each_optimum(squad_dirs, tmp_path, capsy
     assert row["limit_1_table"].startswith(("Table IV.", "eq"))
     assert f"anna: {row['limit_1']} ({row['limit_1_table']})" in text
     assert cli.main(["optimize", str(squad_dirs / "anna"), "-o", str(out), "--limits", "0",
-                     *FAST]) == 0  # fmt: skip
+                     *FAST, "--force"]) == 0  # fmt: skip
     assert not any(c.startswith("limit_") for c in pd.read_csv(out).columns)

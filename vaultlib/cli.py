@@ -3,8 +3,11 @@ book).
 
 Exit codes: 0 success, 1 bad data or files (the message says what is wrong and where), 2 bad
 usage, 3 an internal error (a bug: the one-line message asks for a report; ``--debug`` shows the
-traceback). Errors print ``error: ...`` on stderr, never a traceback. ``import`` never writes
-over its input and, without ``--force``, over an existing file; ``check`` reports every trial
+traceback). Errors print ``error: ...`` on stderr, never a traceback. Every command that writes
+(``import``, ``assess -o``, ``export``, ``optimize``) checks its targets before any work and
+writes through :mod:`vaultlib.film.output`: never over an input (even with ``--force``), over an
+existing file only with ``--force``, whole or not at all, replacing a symbolic link instead of
+following it; ``check`` reports every trial
 of the directory, whatever fails.
 """
 
@@ -18,6 +21,7 @@ from pathlib import Path
 
 from vaultlib import __version__, film, importers, squad
 from vaultlib.constants import HORSE_HEIGHT
+from vaultlib.film import output
 from vaultlib.film.checks import DIRECTIONS, EVENT_NAMES, TrialFormatError
 from vaultlib.film.save import check_new_file, trial_paths
 from vaultlib.importers.formats import DLC_PCUTOFF
@@ -232,8 +236,10 @@ def _import(args) -> int:
     for w in caught:
         print(f"warning: {w.message}", file=sys.stderr)
     csv_path, json_path = trial_paths(trial, args.output)
-    for path in (csv_path, json_path) + ((args.plot,) if args.plot is not None else ()):
+    for path in (csv_path, json_path):
         check_new_file(path, overwrite=args.force, inputs=[args.export])
+    if args.plot is not None:
+        output.check_output(args.plot, force=args.force, inputs=[args.export])
     csv_path, json_path = film.save_trial(trial, args.output, overwrite=args.force)
     info = trial.meta["import"]
     print(f"read {args.export} ({info['tool']}): {trial.n_frames} frames at {trial.fps:g} fps")
@@ -247,12 +253,12 @@ def _import(args) -> int:
         print(f"note: x mirrored ({args.direction} film), recorded in 'converted_from'")
     print(f"wrote {csv_path} and {json_path}")
     if args.plot is not None:
-        _plot(trial, args.plot)
+        _plot(trial, args.plot, force=args.force, inputs=[args.export])
         print(f"plotted the events to {args.plot}")
     return 0
 
 
-def _plot(trial, path: Path) -> None:
+def _plot(trial, path: Path, *, force: bool, inputs) -> None:
     os.environ.setdefault("MPLBACKEND", "Agg")  # a file, never a window
     from vaultlib.importers import events
     from vaultlib.views.plotting import plot_events
@@ -260,12 +266,8 @@ def _plot(trial, path: Path) -> None:
     body = film.body_for(trial)
     found = events.suggest_events(trial.time, trial.joints, fps=trial.fps, body=body)
     fig = plot_events(trial.time, trial.events, evidence=found["evidence"], joints=trial.joints)
-    tmp = path.with_name(f".{path.name}.tmp{path.suffix}")
-    try:
+    with output.replacing(path, force=force, inputs=inputs) as tmp:  # whole or not at all
         fig.savefig(tmp, dpi=100)
-        os.replace(tmp, path)  # the image appears whole or not at all
-    finally:
-        tmp.unlink(missing_ok=True)
 
 
 def _check(directory: Path) -> int:

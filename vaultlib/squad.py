@@ -30,6 +30,7 @@ import numpy as np
 import pandas as pd
 
 from vaultlib import film
+from vaultlib.film import output as film_output
 from vaultlib.film.checks import TrialFormatError
 
 __all__ = ["trial_files", "assess_many", "gymnasts", "task_seed", "optimize_gymnast",
@@ -253,8 +254,13 @@ def _dask_client(address: str):
     return Client(address)
 
 
-def write_table(table: pd.DataFrame, output, *, format: str | None = None) -> str:
-    """Write ``table`` to ``output`` (``.csv`` or ``.json``; None: return it as text)."""
+def write_table(table: pd.DataFrame, output, *, format: str | None = None,
+                force: bool = False, inputs=()) -> str:  # fmt: skip
+    """Write ``table`` to ``output`` (``.csv`` or ``.json``; None: return it as text).
+
+    The file is written whole or not at all by :func:`vaultlib.film.output.write_text`: an
+    existing file only with ``force``, never one of ``inputs`` (files or trial directories).
+    """
     kind = format or (Path(output).suffix.lstrip(".").lower() if output else "table")
     if kind == "csv":
         text = table.to_csv()
@@ -265,7 +271,8 @@ def write_table(table: pd.DataFrame, output, *, format: str | None = None) -> st
     else:
         raise ValueError(f"output format must be table, csv or json, got {kind!r} ({output})")
     if output is not None:
-        Path(output).write_text(text + ("" if text.endswith("\n") else "\n"), encoding="utf-8")
+        text_out = text + ("" if text.endswith("\n") else "\n")
+        film_output.write_text(output, text_out, force=force, inputs=inputs)
     return text
 
 
@@ -283,6 +290,7 @@ def add_commands(sub, assess) -> None:
         help="output layout (default: from -o's extension, else table)",
     )
     assess.add_argument("-o", "--output", type=Path, help="write the table to this file")
+    assess.add_argument("--force", action="store_true", help="replace an existing -o file")
     exp = sub.add_parser("export", help="write trials as TRC, CSV or OpenSim .mot files",
                          description="Write each trial of DIR for another tool: the joints as "
                          "TRC markers (mm, X forward, Y up, Z = 0) or CSV columns (m), or x1..x7 "
@@ -290,12 +298,14 @@ def add_commands(sub, assess) -> None:
     exp.add_argument("directory", type=Path)
     exp.add_argument("--to", choices=EXPORTS, required=True)
     exp.add_argument("-o", "--output", type=Path, required=True, help="output directory")
+    exp.add_argument("--force", action="store_true", help="replace existing exported files")
     opt = sub.add_parser("optimize", help="the individualized optimization of each gymnast",
                          description="One optimization (multistart) a gymnast: a directory, or "
                          "a 'subject' key in the metadata; rows to -o (.csv or .json). Exit 1 if "
                          "any gymnast failed. Progress on stderr.")  # fmt: skip
     opt.add_argument("directory", type=Path, nargs="+")
     opt.add_argument("-o", "--output", type=Path, required=True, help=".csv or .json file")
+    opt.add_argument("--force", action="store_true", help="replace an existing -o file")
     opt.add_argument("--jobs", type=int, default=1, help="parallel workers (loky processes)")
     opt.add_argument("--scheduler", metavar="ADDRESS", help="a Dask scheduler's address")
     opt.add_argument("--seed", type=int, default=0, help="seed (each gymnast derives its own)")
@@ -310,18 +320,43 @@ def add_commands(sub, assess) -> None:
     )
 
 
-def run(args) -> int:
-    """Run ``assess``, ``export`` or ``optimize``; exit code 1 if any trial or gymnast failed."""
-    if args.command == "export":
-        from vaultlib.importers.writers import export_trial
+def _export(args) -> int:
+    """``export``: every target checked (and its name confined to -o) before any is written."""
+    from vaultlib.importers.writers import export_trial
 
-        trials = film.load_trials(args.directory)
-        for trial in trials:
-            print(f"wrote {export_trial(trial, args.output, to=args.to)}")
-        return 0
+    trials = film.load_trials(args.directory)
+    inputs = [args.directory]
+    targets = []
+    for trial in trials:
+        source = trial.meta.get("source", {}).get("json", trial.name)
+        name = film_output.plain_name(f"{trial.name}.{args.to}", source=source, what="'name'")
+        targets.append(args.output / name)
+    if args.output.exists() and not args.output.is_dir():
+        raise NotADirectoryError(f"-o {args.output} is a file; -o names the output directory")
+    args.output.mkdir(parents=True, exist_ok=True)
+    for target in targets:
+        film_output.check_output(target, force=args.force, inputs=inputs)
+    for trial, target in zip(trials, targets, strict=True):
+        with film_output.replacing(target, force=args.force, inputs=inputs) as tmp:
+            export_trial(trial, tmp.parent, to=args.to)  # writes tmp: the target's own name
+        print(f"wrote {target}")
+    return 0
+
+
+def run(args) -> int:
+    """Run ``assess``, ``export`` or ``optimize``; exit code 1 if any trial or gymnast failed.
+
+    Each output is checked before any work (:func:`vaultlib.film.output.check_output`): an
+    input or a file inside an input trial directory is refused even with ``--force``.
+    """
+    if args.command == "export":
+        return _export(args)
+    inputs = list(args.directory)
     if args.command == "assess":
         from vaultlib import assessment
 
+        if args.output is not None:
+            film_output.check_output(args.output, force=args.force, inputs=inputs)
         table = assess_many(args.directory, cutoff=args.cutoff)
         failed = int((table["status"] != "ok").sum())
         fmt = args.format or (args.output.suffix.lstrip(".").lower() if args.output else "table")
@@ -329,7 +364,7 @@ def run(args) -> int:
             units = {k: v for k, v in assessment.UNITS.items() if k in table.columns}
             print(f"Table III.1 variables, Butterworth cut-off {args.cutoff:g} Hz; units: "
                   + ", ".join(f"{k} {v}" for k, v in units.items()))  # fmt: skip
-        text = write_table(table, args.output, format=fmt)
+        text = write_table(table, args.output, format=fmt, force=args.force, inputs=inputs)
         if args.output is None:
             print(text)
         else:
@@ -337,10 +372,11 @@ def run(args) -> int:
     else:
         if args.output.suffix.lower() not in (".csv", ".json"):
             raise ValueError(f"-o must end in .csv or .json, got {args.output}")
+        film_output.check_output(args.output, force=args.force, inputs=inputs)  # before search
         table = optimize_squad(args.directory, jobs=args.jobs, seed=args.seed,
                                starts=args.starts, maxiter=args.maxiter,
                                scheduler=args.scheduler, limits=args.limits)  # fmt: skip
-        write_table(table, args.output)
+        write_table(table, args.output, force=args.force, inputs=inputs)
         failed = int((table["status"] != "ok").sum())
         print(f"wrote {len(table)} gymnast(s) to {args.output}")
         if args.limits > 0:

@@ -344,7 +344,9 @@ def test_regeneration_matches_data_trials_within_the_written_decimals(regenerate
     # got there, not the result: its counts and messages differ with the arithmetic (on other
     # SIMD kernels SLSQP's "cop" stage ends at its iteration limit, at the same solution).
     # Only its residuals are checked: every equality and inequality met to FEASIBILITY (1e-7).
-    problems = [p for p in problems if f"{REPORT}." not in p]
+    # data_sha256 (vaultlib.film.pair) is the hash of the CSV beside it, compared above number
+    # by number: its digits move with the CSV's last written digit.
+    problems = [p for p in problems if f"{REPORT}." not in p and "data_sha256" not in p]
     report = json.loads((regenerated / f"truth/{REGENERATED}.json").read_text())
     report = report["reconstruction"]["contact_solver"]
     assert report["max_equality_residual"] < ZERO, report

@@ -21,7 +21,8 @@ KEY_ORDER = (
     "scale_m_per_unit", "origin", "y_down", "subject_mass_kg", "segment_lengths_m", "events",
     "horse", "truth",
 )  # fmt: skip
-EXTRA_KEYS = ("converted_from", "gaps_filled", "subject")  # kept by the writer; subject: squad
+EXTRA_KEYS = ("converted_from", "gaps_filled", "subject", "data_sha256")  # kept by the writer;
+# subject: squad; data_sha256: the CSV's SHA-256, written by save_trial (vaultlib.film.pair)
 OPTIONAL_KEYS = ("direction",)  # read when given, never written (saved trials are forward)
 LOADER_KEYS = ("source",)  # added by load_trial, not written back by save_trial
 EVENT_NAMES = ("hand_contact", "takeoff", "landing")

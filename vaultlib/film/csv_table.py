@@ -86,8 +86,13 @@ def _header(raw: bytes, source: Path) -> tuple[list[str], int]:
     return _read_header(header, source), end
 
 
-def read_csv(csv_path: Path) -> tuple[np.ndarray, np.ndarray, np.ndarray, int]:
+def read_csv(
+    csv_path: Path, *, raw: bytes | None = None
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, int]:
     """Frames (n,), time (n,), raw coordinates (n, 12) with NaN where missing, first data line.
+
+    ``raw``, keyword-only: the file's bytes, already read (:func:`vaultlib.film.pair.read_pair`,
+    which checks them against the metadata's hash); default: read ``csv_path``.
 
     Raises
     ------
@@ -97,7 +102,8 @@ def read_csv(csv_path: Path) -> tuple[np.ndarray, np.ndarray, np.ndarray, int]:
         :data:`~vaultlib.film.limits.MAX_FRAMES` rows, before reading its numbers).
     """
     csv_path = Path(csv_path)
-    raw = limits.read_bytes(csv_path, what="data file")
+    if raw is None:
+        raw = limits.read_bytes(csv_path, what="data file")
     if not raw or raw.isspace():
         raise TrialFormatError(f"{csv_path}: the data file is empty (no header, no rows)")
     if raw.startswith(b"\xef\xbb\xbf"):

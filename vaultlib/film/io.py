@@ -23,6 +23,7 @@ from vaultlib.film import checks, plausibility
 from vaultlib.film import meta as meta_mod
 from vaultlib.film.checks import FROM_FILM, LOADER_KEYS, TrialFileNotFoundError, TrialFormatError
 from vaultlib.film.csv_table import interpolate_gaps, read_csv
+from vaultlib.film.pair import read_pair
 from vaultlib.film.trial import Trial
 from vaultlib.film.units import to_metres
 
@@ -162,10 +163,13 @@ def load_trial(
     flight between take-off and landing, the hands on the horse, plausible mass and horse.
     The data file must be a plain file name beside the metadata; files over the limits of
     :mod:`vaultlib.film.limits` are refused before they are parsed. The files are only read.
+    The JSON and the CSV are read as one version of the trial, even while another process
+    replaces it (:mod:`vaultlib.film.pair`: the CSV's SHA-256 ``data_sha256`` in the JSON).
     """
-    json_path, csv_path, raw_meta = meta_mod.resolve(path)
+    json_path, csv_path, raw_meta, raw_csv = read_pair(path)  # one version of both files
     check_metadata(raw_meta, source=str(json_path))
-    frames, time, raw, first_line = read_csv(csv_path)
+    frames, time, raw, first_line = read_csv(csv_path, raw=raw_csv)
+    del raw_csv
     source = str(csv_path)
     checks.check_frames_and_time(
         frames, time, float(raw_meta["fps"]), source=source, first_line=first_line

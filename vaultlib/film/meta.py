@@ -150,6 +150,21 @@ def _check_types(meta: dict, source: str) -> None:
             f"{source}: 'name' must be a short printable name (at most 200 characters), got "
             f"{short(name)}"
         )
+    if name is not None and (name in (".", "..") or any(c in name for c in "/\\\0")):
+        raise TrialFormatError(
+            f"{source}: 'name' = {short(name)} must be a plain name (no '/' or '\\', not '.' "
+            "or '..'): output files (export) are named after it, inside the output directory"
+        )
+    digest = meta.get("data_sha256")
+    if digest is not None and not (
+        isinstance(digest, str)
+        and len(digest) == 64
+        and all(c in "0123456789abcdef" for c in digest)
+    ):
+        raise TrialFormatError(
+            f"{source}: 'data_sha256' must be the data file's SHA-256 (64 lower-case hex "
+            f"digits, written by save_trial), got {short(digest)}; remove the key to skip the check"
+        )
     for key in ("y_down", "synthetic", "truth"):
         if meta.get(key) is not None and not isinstance(meta[key], bool):
             raise TrialFormatError(

@@ -1,21 +1,27 @@
-"""Writing a trial in the public format "vaultbook-trial/1", atomically.
+"""Writing a trial in the public format "vaultbook-trial/1", atomically, as one unit.
 
 :func:`save_trial` never leaves a half-written trial and never replaces one unasked: it checks
 the trial as :func:`vaultlib.film.load_trial` would check the files, serialises the metadata
-(refusing a value JSON cannot hold, such as NaN or a set), writes the CSV and the JSON to
-temporary files in the target directory, and only then renames them into place, the JSON
-last. An existing trial of the same name is refused unless ``overwrite=True``; when it is
-replaced, the old pair is moved aside first and put back if a rename fails, so a reader never
-sees a new CSV with an old JSON.
+(refusing a value JSON cannot hold, such as NaN or a set), takes the trial's writer lock
+(:class:`vaultlib.film.output.WriterLock`: of two writers of one name one writes, the other is
+refused), writes the CSV and the JSON (which records the CSV's SHA-256, ``data_sha256``) to
+temporary files in the target directory, flushed and fsync-ed, and only then renames them into
+place, the JSON last: the JSON is the commit point. While a trial is replaced its old CSV stays
+reachable under a hidden content-addressed name (:func:`vaultlib.film.pair.pin_path`), so a
+reader of the old JSON still finds its CSV, and a writer killed at any point leaves the old
+trial or the new (see :mod:`vaultlib.film.pair`).
 """
 
 from __future__ import annotations
 
 import contextlib
+import glob
+import hashlib
 import json
 import os
 import re
 import secrets
+import shutil
 from pathlib import Path
 
 import numpy as np
@@ -30,6 +36,8 @@ from vaultlib.film.checks import (
 )
 from vaultlib.film.csv_table import COLUMNS
 from vaultlib.film.io import check_data, check_metadata
+from vaultlib.film.output import WriterLock, check_output, fsync_directory
+from vaultlib.film.pair import HASH_KEY, pin_path, sha256
 from vaultlib.film.trial import Trial
 
 __all__ = ["save_trial", "trial_paths", "check_new_file"]
@@ -71,8 +79,11 @@ def trial_paths(trial: Trial, directory, *, stem: str | None = None) -> tuple[Pa
 
 
 def check_new_file(path, *, overwrite: bool = False, inputs=()) -> None:
-    """Refuse to write ``path`` over one of ``inputs`` (always) or over an existing file
-    (unless ``overwrite``); the message names the file and what to do.
+    """Refuse to write ``path`` over one of ``inputs`` (always) or over an existing file or
+    link (unless ``overwrite``); the message names the file and what to do.
+
+    The checks of :func:`vaultlib.film.output.check_output` (the one output path), but a
+    missing parent folder is allowed (:func:`save_trial` creates its directory).
 
     Raises
     ------
@@ -80,21 +91,13 @@ def check_new_file(path, *, overwrite: bool = False, inputs=()) -> None:
         If ``path`` is an input file, or exists and ``overwrite`` is False.
     IsADirectoryError
         If ``path`` is a directory.
+    PermissionError
+        If the folder cannot be written in.
     """
     path = Path(path)
-    for source in inputs:
-        if path.exists() and Path(source).exists() and path.resolve() == Path(source).resolve():
-            raise FileExistsError(
-                f"{path} is the file being read: writing it would destroy the input; choose "
-                "another output directory (-o) or name (--name)"
-            )
-    if path.is_dir():
-        raise IsADirectoryError(f"{path} is a directory: nothing was written")
-    if path.exists() and not overwrite:
-        raise FileExistsError(
-            f"{path} exists: nothing was written; pass overwrite=True to replace it (command "
-            "line: --force), or choose another name or directory"
-        )
+    if not os.path.lexists(path.parent):
+        return  # a folder save_trial creates: nothing there to overwrite
+    check_output(path, force=overwrite, inputs=inputs)
 
 
 def _one_line(match: re.Match) -> str:
@@ -129,18 +132,28 @@ def _temporary(directory: Path, name: str) -> Path:
     raise FileExistsError(f"no free temporary file name for {name} in {directory}")
 
 
-def _write_csv(path: Path, trial: Trial, decimals: int) -> None:
+def _write_csv(path: Path, trial: Trial, decimals: int) -> str:
+    """Write the CSV table to ``path`` (flushed, fsync-ed); return the SHA-256 of its bytes."""
     row = ",".join(["%d"] + [f"%.{decimals}f"] * (len(COLUMNS) - 1))
     flat = trial.joints.reshape(trial.n_frames, 12)
-    with open(path, "w", encoding="utf-8", newline="") as out:
-        out.write(",".join(COLUMNS) + "\n")
+    digest = hashlib.sha256()
+    with open(path, "wb") as out:
+        chunk = (",".join(COLUMNS) + "\n").encode("utf-8")
         for a in range(0, trial.n_frames, _CHUNK):
             b = min(a + _CHUNK, trial.n_frames)
             values = np.column_stack([trial.time[a:b], flat[a:b]]).tolist()
             frames = trial.frames[a:b].tolist()
-            out.write("".join(row % (f, *v) + "\n" for f, v in zip(frames, values, strict=True)))
+            text = "".join(row % (f, *v) + "\n" for f, v in zip(frames, values, strict=True))
+            chunk += text.encode("utf-8")
+            digest.update(chunk)
+            out.write(chunk)
+            chunk = b""
+        if chunk:
+            digest.update(chunk)
+            out.write(chunk)
         out.flush()
         os.fsync(out.fileno())
+    return digest.hexdigest()
 
 
 def _write_text(path: Path, text: str) -> None:
@@ -150,29 +163,59 @@ def _write_text(path: Path, text: str) -> None:
         os.fsync(out.fileno())
 
 
-def _commit(pairs: list[tuple[Path, Path]], directory: Path) -> None:
-    """Rename each temporary file onto its target, in order; all or nothing."""
-    backups, placed = [], []
+def _recorded_hash(json_path: Path) -> str | None:
+    """The ``data_sha256`` of the trial now at ``json_path``, or None (none, or unreadable)."""
     try:
-        for _, target in pairs:
-            if target.exists():
-                backup = _temporary(directory, target.name + ".old")
-                os.replace(target, backup)
-                backups.append((backup, target))
-        for tmp, target in pairs:
-            os.replace(tmp, target)
-            placed.append(target)
+        value = json.loads(json_path.read_text(encoding="utf-8")).get(HASH_KEY)
+    except (OSError, ValueError, AttributeError):
+        return None
+    return value if isinstance(value, str) and len(value) == 64 else None
+
+
+def _keep_old(csv_path: Path, json_path: Path, directory: Path) -> Path | None:
+    """A hard link (or copy) of the CSV now in place, where readers of the old JSON find it."""
+    if not csv_path.is_file():
+        return None
+    old = _recorded_hash(json_path)
+    if old is None:  # an old-format trial: the copy only restores it if a rename fails
+        keep = _temporary(directory, csv_path.name + ".old")
+        keep.unlink()
+    else:
+        keep = pin_path(csv_path, old)
+        if keep.is_file() and sha256(keep.read_bytes()) == old:
+            return keep  # left by a writer killed before its JSON was in place: still valid
+        keep.unlink(missing_ok=True)
+    try:
+        os.link(csv_path, keep)
+    except OSError:  # no hard links here: a copy
+        shutil.copyfile(csv_path, keep)
+    return keep
+
+
+def _commit(tmp_csv: Path, tmp_json: Path, csv_path: Path, json_path: Path) -> None:
+    """Rename the new CSV, then the new JSON, into place; all or nothing (under the lock)."""
+    keep = _keep_old(csv_path, json_path, directory=csv_path.parent)
+    placed_csv = False
+    try:
+        os.replace(tmp_csv, csv_path)
+        placed_csv = True
+        os.replace(tmp_json, json_path)  # the commit point
     except BaseException:
-        for target in placed:
+        if placed_csv:
             with contextlib.suppress(OSError):
-                target.unlink()
-        for backup, target in backups:
-            with contextlib.suppress(OSError):
-                os.replace(backup, target)
+                if keep is not None:
+                    os.replace(keep, csv_path)  # the old CSV back under its old JSON
+                else:
+                    csv_path.unlink()  # a new trial: no CSV without its JSON
         raise
-    for backup, _ in backups:
-        with contextlib.suppress(OSError):
-            backup.unlink()
+    finally:
+        if keep is not None:
+            with contextlib.suppress(OSError):
+                keep.unlink(missing_ok=True)
+    for stale in csv_path.parent.glob(f".{glob.escape(csv_path.name)}.*.pin"):
+        with contextlib.suppress(OSError):  # pins of killed writers: the new JSON is in place
+            stale.unlink()
+    fsync_directory(csv_path.parent)
 
 
 def save_trial(
@@ -212,15 +255,20 @@ def save_trial(
         metadata holds a value JSON cannot (NaN, a set, an object); nothing is written then.
     FileExistsError
         If ``STEM.csv`` or ``STEM.json`` exists and ``overwrite`` is False; nothing is written.
+    BlockingIOError
+        If another process is writing a trial of this stem in ``directory``; nothing is written.
     OSError
         If the directory cannot be created or written (``directory`` names a file,
         permissions); the existing files are as before.
 
     Notes
     -----
-    Both files are written to temporary files in ``directory`` (``.STEM.csv.*.tmp``) and
-    renamed into place, the JSON last; a replaced pair is moved aside first and restored if
-    a rename fails. The same bytes are written for the same trial.
+    Both files are written to temporary files in ``directory`` (``.STEM.csv.*.tmp``), flushed
+    and fsync-ed, and renamed into place under the writer lock ``.STEM.lock``, the JSON last;
+    the JSON records the CSV's SHA-256 (``data_sha256``). A replaced CSV is kept under a hidden
+    hard link (``.STEM.csv.<hash>.pin``) until the new JSON is in place, so readers of the old
+    JSON still read the old CSV, and it is put back if a rename fails. The same bytes are
+    written for the same trial. A symbolic link at a target is replaced, never followed.
 
     Examples
     --------
@@ -267,6 +315,7 @@ def save_trial(
     meta.setdefault("synthetic", False)
     meta.setdefault("description", "")
     meta.setdefault("truth", False)
+    meta.pop(HASH_KEY, None)  # the hash of the CSV written below, not of the one read
     text = _json_text(meta, source)
     check_metadata(json.loads(text), source=source)  # what the loader will read
     check_data(trial.frames, trial.time, trial.joints, meta, source=source, units="m")
@@ -278,14 +327,20 @@ def save_trial(
     for path in (csv_path, json_path):
         check_new_file(path, overwrite=overwrite)
     temporary = []
-    try:
-        for path in (csv_path, json_path):
-            temporary.append(_temporary(directory, path.name))
-        _write_csv(temporary[0], trial, decimals)
-        _write_text(temporary[1], text)
-        _commit(list(zip(temporary, (csv_path, json_path), strict=True)), directory)
-    finally:
-        for tmp in temporary:
-            with contextlib.suppress(OSError):
-                tmp.unlink(missing_ok=True)
+    with WriterLock(directory, stem):
+        for path in (csv_path, json_path):  # again: a writer may have finished meanwhile
+            check_new_file(path, overwrite=overwrite)
+        for name in (csv_path.name, json_path.name):  # left by a killed writer (we hold the lock)
+            for stale in directory.glob(f".{glob.escape(name)}.*.tmp"):
+                stale.unlink(missing_ok=True)
+        try:
+            for path in (csv_path, json_path):
+                temporary.append(_temporary(directory, path.name))
+            meta[HASH_KEY] = _write_csv(temporary[0], trial, decimals)
+            _write_text(temporary[1], _json_text(meta, source))
+            _commit(temporary[0], temporary[1], csv_path, json_path)
+        finally:
+            for tmp in temporary:
+                with contextlib.suppress(OSError):
+                    tmp.unlink(missing_ok=True)
     return csv_path, json_path
