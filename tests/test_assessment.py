@@ -252,3 +252,39 @@ def test_heights_need_matching_finite_records():
         assessment.peak_cm_height(np.ones((3, 2)))
     with pytest.raises(ValueError, match="HCM and HJGD"):
         assessment.cm_hip_offset([2.7, 2.8], [2.6])
+
+
+# --- a flight measured to a chosen CM height (like-for-like comparisons, issue 26) ------------
+def _truth_flight():
+    from vaultlib import film
+
+    truth = film.load_truths()["trial2"]
+    return truth, assessment.smooth(truth, cutoff=None)
+
+
+def test_flight_to_height_is_the_ballistic_time_on_the_noise_free_truth():
+    from vaultlib import deterministic
+
+    truth, s = _truth_flight()
+    to, ld = truth.events["takeoff"], truth.events["landing"]
+    # the take-off state from the flight itself (the CM's parabola; a finite difference at the
+    # take-off frame would mix the push-off's acceleration into it)
+    t = (np.arange(to, ld + 1) - to) / truth.fps
+    y0, vy, half_g = np.polynomial.polynomial.polyfit(t, s.cm[to : ld + 1, 1], 2)
+    vx = np.polynomial.polynomial.polyfit(t, s.cm[to : ld + 1, 0], 1)[1]
+    assert half_g == pytest.approx(-G / 2, rel=1e-6)  # it is a parabola
+    for height in (s.cm[ld, 1], s.cm[ld, 1] + 0.3, s.cm[to, 1], s.cm[to : ld + 1, 1].max() - 0.2):
+        t, d = assessment.flight_to_height(truth, s, float(height))
+        expected = float(deterministic.flight_time(y0, vy, height))
+        # linear interpolation between 10 ms frames of a parabola: < g dt^2 / 8 in height
+        assert t == pytest.approx(expected, abs=2e-4)
+        assert d == pytest.approx(vx * expected, abs=2e-3)
+
+
+def test_flight_to_height_refuses_a_height_the_flight_does_not_reach():
+    truth, s = _truth_flight()
+    post = s.cm[truth.postflight, 1]
+    with pytest.raises(ValueError, match="trial2: the CM does not come down to"):
+        assessment.flight_to_height(truth, s, float(post.max()) + 0.01)  # above the peak
+    with pytest.raises(ValueError, match="at the landing frame"):
+        assessment.flight_to_height(truth, s, float(post[-1]) - 0.01)  # below the last frame

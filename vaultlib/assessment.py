@@ -205,6 +205,46 @@ def flight_heights(trial: Trial, s: Smoothed) -> tuple[float, float]:
     return peak_cm_height(cm), judged_hip_height(cm, hip)
 
 
+def flight_to_height(trial: Trial, s: Smoothed, height: float) -> tuple[float, float]:
+    """Time (s) and CM horizontal travel (m) from take-off until the CM comes down to ``height``.
+
+    The film's flight measured to a chosen CM height, so that two flights are compared between
+    the same events and heights: after the CM's peak, the first frame at or below ``height``
+    and the one before it, interpolated linearly (at 100 frames/s the CM falls at most ~5 cm
+    a frame).
+
+    Parameters
+    ----------
+    trial : Trial
+    s : Smoothed
+        Its smoothed kinematics (:func:`smooth`).
+    height : float
+        CM height (m).
+
+    Raises
+    ------
+    ValueError
+        If the CM never comes down to ``height`` before the landing frame, or the peak is
+        below it (naming the trial and both heights).
+    """
+    to, ld = trial.events["takeoff"], trial.events["landing"]
+    y = s.cm[to : ld + 1, 1]
+    peak = int(np.argmax(y))
+    below = np.flatnonzero(y[peak:] <= height)
+    if y[peak] < height or not below.size:
+        raise ValueError(
+            f"{trial.name}: the CM does not come down to {height:.3f} m in the postflight (peak "
+            f"{y[peak]:.3f} m, {y[-1]:.3f} m at the landing frame)"
+        )
+    k = peak + int(below[0])
+    if k == 0:
+        return 0.0, 0.0
+    w = (y[k - 1] - height) / (y[k - 1] - y[k])  # 0..1 between frames k - 1 and k
+    frames = k - 1 + w
+    x = s.cm[to + k - 1, 0] + w * (s.cm[to + k, 0] - s.cm[to + k - 1, 0])
+    return float(frames / trial.fps), float(x - s.cm[to, 0])
+
+
 def variables(trial: Trial, s: Smoothed) -> dict[str, float]:
     """All 18 Table III.1 variables of one trial from its smoothed kinematics."""
     hc, to, ld = (trial.events[k] for k in ("hand_contact", "takeoff", "landing"))

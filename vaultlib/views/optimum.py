@@ -99,3 +99,38 @@ def takeoff(result) -> Takeoff:
     y_land = float(result.problem.inputs.landing_cm_height)
     return Takeoff(q0, qd0, np.asarray(cm), v, postflight.landing_time(cm, v, y_land), y_land,
                    body)  # fmt: skip
+
+
+def like_for_like(trial, smoothed, result) -> dict[str, float]:
+    """The flight time and distance of a trial and of an optimum to the same CM height.
+
+    The optimum's simulated flight ends at its problem's landing CM height, the film's where the
+    film's landing event is: their TPSF and DPSF are not the same quantity. Both are measured
+    here from take-off down to the higher of the two end heights, which both flights reach
+    (neither is extended beyond what was filmed or simulated): the film's from its smoothed CM
+    (:func:`vaultlib.assessment.flight_to_height`), the optimum's from its ballistic take-off
+    state (eq 47).
+
+    Returns
+    -------
+    dict
+        ``height`` (m), ``TPSF_ref``, ``TPSF_opt`` (s), ``DPSF_ref``, ``DPSF_opt`` (m), and
+        ``end_ref``, ``end_opt``: the CM heights (m) at which each flight ends as recorded.
+    """
+    from vaultlib import assessment, deterministic
+
+    tab = result.table
+    end_ref = float(smoothed.cm[trial.events["landing"], 1])
+    end_opt = float(result.problem.inputs.landing_cm_height)
+    height = max(end_ref, end_opt)
+    t_ref, d_ref = assessment.flight_to_height(trial, smoothed, height)
+    t_opt = float(deterministic.flight_time(tab["HCMTO"], tab["VVTO"], height))
+    return {
+        "height": height,
+        "TPSF_ref": t_ref,
+        "TPSF_opt": t_opt,
+        "DPSF_ref": d_ref,
+        "DPSF_opt": float(tab["HVTO"]) * t_opt,
+        "end_ref": end_ref,
+        "end_opt": end_opt,
+    }
