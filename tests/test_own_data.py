@@ -136,8 +136,10 @@ def problems_of(book: Path, *, data: Path, names, reference: str) -> list[str]:
     if logs:
         found.append(f"tracebacks saved: {logs}")
     execution = visible_text(book / "book" / "execution.html")
-    if str(data.resolve()) not in execution:
-        found.append(f"the execution page does not name {data.resolve()}")
+    if f"{data.resolve().name} (named by VAULTBOOK_DATA" not in execution:  # not its full path
+        found.append(f"the execution page does not name the data directory {data.name}")
+    if str(data.resolve()) in execution:
+        found.append(f"the execution page shows the absolute path {data.resolve()}")
     for page in sorted(book.rglob("*.html")):
         if "_static" in page.parts or page.name in ("search.html", "genindex.html"):
             continue

@@ -11,8 +11,10 @@
   on a user's film, and no sentence about the default data reaches another gymnast's book.
 * The execution page (``book/execution.md``) names what the build ran with: MyST substitutions
   ``v_<package>`` (installed versions), ``git_commit`` and ``data_dir``, set here when the
-  build starts; and myst-nb's execution table says *succeeded* or *FAILED* in words, not with
-  an emoji that some fonts draw as an empty box.
+  build starts (the data directory relative to the checkout, or only its name when it lies
+  outside: no page shows an absolute path of the building machine); and myst-nb's execution
+  table says *succeeded* or *FAILED* in words, not with an emoji that some fonts draw as an
+  empty box.
 * Equations carry the thesis's numbers: an equation labelled ``eq-34`` is numbered 34, shown
   as (34) and referred to as (34) by ``{eq}`eq-34```, on whichever page it is written (with
   ``math_numfig: false`` in ``_config.yml``, Sphinx would otherwise count 1, 2, ... per page).
@@ -115,11 +117,20 @@ def _git_commit() -> str:
     return head + (" with uncommitted changes" if dirty.stdout.strip() else "")
 
 
+def shown_dir(path: Path) -> str:
+    """``path`` as the execution page shows it: relative to the checkout, else by its name."""
+    path = path.resolve()
+    try:
+        return path.relative_to(ROOT).as_posix()
+    except ValueError:
+        return f"{path.name} (named by VAULTBOOK_DATA, outside the book's source)"
+
+
 def _build_facts(app, config):
     from vaultlib import film
 
     facts = {f"v_{name.replace('-', '_')}": metadata.version(name) for name in PACKAGES}
-    facts |= {"git_commit": _git_commit(), "data_dir": str(film.data_dir())}
+    facts |= {"git_commit": _git_commit(), "data_dir": shown_dir(film.data_dir())}
     config.myst_substitutions = {**(config.myst_substitutions or {}), **facts}
 
 
@@ -145,6 +156,7 @@ def _dedupe_scripts(app, pagename, templatename, context, doctree):
 
 
 def setup(app):
+    app.setup_extension("vaultbook_offline")
     _thesis_numbers()
     app.connect("config-inited", _data_tags)
     app.connect("config-inited", _build_facts)
