@@ -26,8 +26,10 @@ def trial():
 def test_both_flights_are_measured_to_the_higher_end(trial, end_opt):
     truth, s = trial
     end_ref = float(s.cm[truth.events["landing"], 1])
-    same = optimum.like_for_like(truth, s, _result(end_opt))
+    result = _result(end_opt)
+    same = optimum.like_for_like(truth, s, result)
     assert same["height"] == max(end_ref, end_opt)
+    assert optimum.comparison_height(truth, s, result.problem) == same["height"]
     assert (same["end_ref"], same["end_opt"]) == (end_ref, end_opt)
     t_ref, d_ref = assessment.flight_to_height(truth, s, same["height"])
     assert (same["TPSF_ref"], same["DPSF_ref"]) == (t_ref, d_ref)

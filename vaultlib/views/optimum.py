@@ -101,6 +101,14 @@ def takeoff(result) -> Takeoff:
                    body)  # fmt: skip
 
 
+def comparison_height(trial, smoothed, problem) -> float:
+    """The CM height (m) at which :func:`like_for_like` compares a trial's flight with the
+    optimum's of ``problem``: the higher of the film's CM at its landing frame and the
+    problem's landing CM height (no search is needed to know it)."""
+    end_ref = float(smoothed.cm[trial.events["landing"], 1])
+    return max(end_ref, float(problem.inputs.landing_cm_height))
+
+
 def like_for_like(trial, smoothed, result) -> dict[str, float]:
     """The flight time and distance of a trial and of an optimum to the same CM height.
 
@@ -122,7 +130,7 @@ def like_for_like(trial, smoothed, result) -> dict[str, float]:
     tab = result.table
     end_ref = float(smoothed.cm[trial.events["landing"], 1])
     end_opt = float(result.problem.inputs.landing_cm_height)
-    height = max(end_ref, end_opt)
+    height = comparison_height(trial, smoothed, result.problem)
     t_ref, d_ref = assessment.flight_to_height(trial, smoothed, height)
     t_opt = float(deterministic.flight_time(tab["HCMTO"], tab["VVTO"], height))
     return {
