@@ -1,8 +1,7 @@
 """Tests for the synthetic reconstruction (vaultlib.synthetic*): physics on the committed truth,
-Table IV.1, the digitizing-error model, bad input, and regeneration (within the written decimals
-on any machine, bit for bit on the one that wrote data/trials)."""
+Table IV.1, the digitizing-error model, bad input, and regeneration (within the contact solve's
+tolerance on any machine, bit for bit on the one that wrote data/trials)."""
 
-import inspect
 import json
 import os
 from pathlib import Path
@@ -281,18 +280,25 @@ REGENERATED = "trial1"  # the quickest contact solve
 # What the writers write: film.save_trial (both trial CSVs) "%d" frames and f"%.{decimals}f"
 # time and coordinates; build.write_trial's state file "%.17g"; the JSON, json.dumps (every
 # float in full, shortest round-trip) but horse.end_x_m, rounded to 6 decimals by build._meta.
-UNIT = 10.0 ** -inspect.signature(film.save_trial).parameters["decimals"].default
 RTOL = 1e-9  # closed-form arithmetic on the same numbers
-SEARCH = 1e-6  # the contact solve's result, of its scale (views.report.TOLERANCES["search"])
+# The contact solve (issue 25) is a sequence of stages, each stopping at its iteration limit
+# or where it holds what the stages before it reached (vaultlib.synthetic.contact): on other
+# arithmetic (make test-arith: NumPy's AVX2/AVX-512 kernels off) it ends at a neighbouring
+# point of its near-flat set of solutions, the joints 0.65 mm and each state column 1.5 % of
+# its largest magnitude away (the accelerations of the take-off row 4.5 %). Regeneration is
+# checked to 1 mm and 8 % (the book reads the committed files, so what it shows does not move
+# with the machine).
+SEARCH = 0.08  # the contact solve's result, of its scale
+REGEN_M = 1e-3  # m, the regenerated joints against the committed ones
 _TRUTH = load_truth(REGENERATED, DATA)
 _SOLVED = {
-    ("horse", "end_x_m"): 1e-6,
+    ("horse", "end_x_m"): REGEN_M,
     ("reconstruction", "tuck_depth"): SEARCH * _TRUTH.lam,
     ("reconstruction", "contact_coef"): SEARCH * np.abs(_TRUTH.contact.coef).max(),
 }
 TOLERANCES = {
-    f"{REGENERATED}.csv": dict(atol=UNIT, rtol=RTOL, exact=("frame",)),
-    f"truth/{REGENERATED}.csv": dict(atol=UNIT, rtol=RTOL, exact=("frame",)),
+    f"{REGENERATED}.csv": dict(atol=REGEN_M, rtol=RTOL, exact=("frame",)),
+    f"truth/{REGENERATED}.csv": dict(atol=REGEN_M, rtol=RTOL, exact=("frame",)),
     f"truth/state/{REGENERATED}.csv": dict(atol=0.0, rtol=RTOL, column_rtol=SEARCH),
     f"{REGENERATED}.json": dict(rtol=RTOL, atol=_SOLVED),
     f"truth/{REGENERATED}.json": dict(rtol=RTOL, atol=_SOLVED),
@@ -317,23 +323,19 @@ def regenerated(tmp_path_factory):
     return out
 
 
-def test_regeneration_matches_data_trials_within_the_written_decimals(regenerated):
-    """Every file of trial 1 regenerated equals data/trials' number by number, on any machine.
+def test_regeneration_matches_data_trials_within_the_solve_s_tolerance(regenerated):
+    """Every file of trial 1 regenerated equals data/trials' number by number, on any machine,
+    to the tolerance of the contact solve across arithmetic (``SEARCH``, ``REGEN_M``).
 
-    Tolerance of a number x of the committed file: one unit of the last decimal the writer
-    writes plus 1e-9 |x|. A value that sits within round-off of a rounding boundary of the
-    written decimals (another CPU, SIMD kernel or BLAS moves the last bits) moves its last
-    written digit by one; nothing else may move. Per file:
+    Per file:
 
-    * trial1.csv, truth/trial1.csv (``film.save_trial``, ``%.6f``): 1e-6 m or s + 1e-9 |x|;
-      frame numbers (``%d``, never rounded) exactly;
-    * truth/state/trial1.csv (``%.17g``, the doubles themselves): the contact solve's result,
-      to 1e-6 of each column's largest magnitude (SLSQP's accuracy: positions agree to 1e-8 m,
-      accelerations of hundreds of rad/s^2 to 1e-4) plus 1e-9 |x|;
+    * trial1.csv, truth/trial1.csv (``film.save_trial``, ``%.6f``): 1 mm + 1e-9 |x|; frame
+      numbers (``%d``, never rounded) exactly;
+    * truth/state/trial1.csv (``%.17g``): 8 % of each column's largest magnitude;
     * trial1.json, truth/trial1.json (``json.dumps``: floats in full): 1e-9 |x|; the contact
-      coefficients and the tuck depth, results of the solve, to 1e-6 of their largest
-      magnitude; 1e-6 m for ``horse.end_x_m`` (rounded to 6 decimals); keys, strings,
-      booleans, null and list lengths equal;
+      coefficients and the tuck depth, results of the solve, to 8 % of their largest
+      magnitude; 1 mm for ``horse.end_x_m``; keys, strings, booleans, null and list lengths
+      equal;
     * in every CSV the header, the number of rows and every cell that is not a number equal.
     """
     problems = []

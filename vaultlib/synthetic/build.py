@@ -26,8 +26,11 @@ Files (public format "vaultbook-trial/1", written by :func:`vaultlib.film.save_t
 
 Run ``python -m vaultlib.synthetic [--out DIR] [--trials trialN ...]`` to regenerate the files
 (about 2-4 min per trial on a 2-core machine, dominated by the contact solve): bit for bit on
-the machine that wrote them, to their written precision on another processor (the solve is
-unique: each trial's wrist x at hand contact is given, :data:`SOLVER_OPTIONS`).
+the machine that wrote them. On another processor the staged solve ends at a neighbouring point
+of its near-flat set of solutions (within about 1 mm; ``tests/synthetic/test_build.py`` states
+the tolerance), so the committed files, not a regeneration, are what the book reads; each
+trial's wrist x at hand contact is given (:data:`SOLVER_OPTIONS`) to remove the one exactly
+flat direction.
 
 Choices the thesis leaves open (REPRODUCTION-NOTES §3, §7, §8)
 --------------------------------------------------------------
