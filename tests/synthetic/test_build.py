@@ -308,6 +308,21 @@ ZERO = FEASIBILITY  # the residuals a kept stage of the solve may leave (SI unit
 BIT_IDENTICAL = "VAULTBOOK_BIT_IDENTICAL"
 
 
+def _solver_versions() -> tuple[str, str]:
+    import scipy
+
+    return np.__version__, scipy.__version__
+
+
+def _locked_versions() -> tuple[str, str]:
+    """The numpy and scipy versions requirements.lock pins (what data/trials was written with)."""
+    lock = (DATA.parents[1] / "requirements.lock").read_text().splitlines()
+    pins = dict(
+        line.split(" ")[0].split("==") for line in lock if line[:1].isalpha() and "==" in line
+    )
+    return pins["numpy"], pins["scipy"]
+
+
 @pytest.fixture(scope="module")
 def regenerated(tmp_path_factory):
     """data/trials' trial 1 written again into a fresh directory (~5-15 s: one full contact
@@ -338,6 +353,16 @@ def test_regeneration_matches_data_trials_within_the_solve_s_tolerance(regenerat
       equal;
     * in every CSV the header, the number of rows and every cell that is not a number equal.
     """
+    report = json.loads((regenerated / f"truth/{REGENERATED}.json").read_text())
+    report = report["reconstruction"]["contact_solver"]
+    assert report["max_equality_residual"] < ZERO, report
+    assert min(report["min_dynamics_margin"], report["min_bound_margin"]) > -ZERO, report
+    if (versions := _solver_versions()) != (locked := _locked_versions()):
+        pytest.skip(
+            f"numpy/scipy {versions} are not the lock's {locked}: the staged solve (HiGHS and "
+            "SLSQP in scipy) ends elsewhere in its near-flat set of solutions (under the "
+            "lowest versions, up to 8 cm), so only its residuals are checked"
+        )
     problems = []
     for rel, tolerance in TOLERANCES.items():
         compare = json_differences if rel.endswith(".json") else csv_differences
@@ -349,10 +374,6 @@ def test_regeneration_matches_data_trials_within_the_solve_s_tolerance(regenerat
     # data_sha256 (vaultlib.film.pair) is the hash of the CSV beside it, compared above number
     # by number: its digits move with the CSV's last written digit.
     problems = [p for p in problems if f"{REPORT}." not in p and "data_sha256" not in p]
-    report = json.loads((regenerated / f"truth/{REGENERATED}.json").read_text())
-    report = report["reconstruction"]["contact_solver"]
-    assert report["max_equality_residual"] < ZERO, report
-    assert min(report["min_dynamics_margin"], report["min_bound_margin"]) > -ZERO, report
     assert not problems, "regenerated (left) != data/trials (right):\n" + "\n".join(problems)
 
 
