@@ -42,9 +42,12 @@ def pin_path(csv_path, digest: str) -> Path:
 
 
 def _pinned(csv_path: Path, digest: str) -> bytes | None:
+    # the writer removes its pin once the new JSON is in place, possibly between this
+    # reader's look and its read (then an error of the read, not a "not found"): no pin, and
+    # read_pair reads the pair again
     try:
         raw = limits.read_bytes(pin_path(csv_path, digest), what="data file")
-    except TrialFileNotFoundError:
+    except (TrialFileNotFoundError, TrialFormatError):
         return None
     return raw if sha256(raw) == digest else None
 
