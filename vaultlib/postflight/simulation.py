@@ -1,10 +1,11 @@
 """Displaying the simulated optimum beside a trial: the tuck, the push-off observations, frames.
 
-The pieces of Chapter 5 that are more than plotting: a tuck taken from a trial's postflight
-and scaled until the optimum's exact free flight (:func:`vaultlib.postflight.exact_flight`)
-turns the trunk the somersaults of the vault (:mod:`vaultlib.postflight.tuck`, re-exported
-here for the chapter); the thesis's observations on Figures IV.7-IV.10 as a table of trial and
-simulated values; and the phase-by-phase frames of the animation (:func:`resample_phases`).
+The pieces of Chapter 5 that are more than plotting: a tuck taken from a trial's postflight and
+scaled until the optimum's exact free flight (:func:`vaultlib.postflight.exact_flight`) turns
+the trunk the somersaults of the vault (:mod:`vaultlib.postflight.tuck`, re-exported here for
+the chapter) and opens to a stretched landing (:mod:`vaultlib.postflight.landing`); the thesis's
+observations on Figures IV.7-IV.10 as a table of trial and simulated values; and the phase-by-
+phase frames of the animation (:func:`resample_phases`).
 
 Conventions are those of :mod:`vaultlib.kinematics` (x5 = 0 with the arms overhead, x6 > 0 hip
 flexion) and :mod:`vaultlib.postflight` (turns positive forward, counted on the trunk).
@@ -15,6 +16,13 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 
+from vaultlib.postflight.landing import (
+    Landing,
+    LandingMeasures,
+    landing_measures,
+    mat_ankle_height,
+    stretched_landing,
+)
 from vaultlib.postflight.tuck import (
     AIMS,
     TrialTuck,
@@ -29,7 +37,8 @@ from vaultlib.postflight.tuck import (
 __all__ = [
     "TrialTuck", "tuck_from_trial", "tuck_flight", "tuck_depth_for_turns", "TurnsOutOfReach",
     "TuckSolution", "tuck_for_somersaults", "AIMS", "OBSERVATIONS", "pushoff_metrics",
-    "pushoff_observations", "animation_frames", "resample", "resample_phases",
+    "pushoff_observations", "animation_frames", "resample", "resample_phases", "Landing",
+    "LandingMeasures", "landing_measures", "mat_ankle_height", "stretched_landing",
 ]  # fmt: skip
 
 

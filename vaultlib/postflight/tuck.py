@@ -19,6 +19,7 @@ from scipy.optimize import brentq
 
 from vaultlib.kinematics import moment_of_inertia
 from vaultlib.postflight import exact as pf
+from vaultlib.postflight.landing import Landing, opening_window
 from vaultlib.postflight.somersault import (
     UPRIGHT_TOL_DEG,
     forearm_turns,
@@ -105,7 +106,10 @@ def tuck_from_trial(post_q, body: BodyModel, *, within: float = 0.1) -> TrialTuc
     )
 
 
-def tuck_flight(q0, qdot0, tuck: TrialTuck, t, body: BodyModel, *, depth: float = 1.0):
+def tuck_flight(
+    q0, qdot0, tuck: TrialTuck, t, body: BodyModel, *, depth: float = 1.0,
+    landing: Landing | None = None,
+):  # fmt: skip
     """Exact free flight from a take-off state with a trial's tuck scaled by ``depth``.
 
     Parameters
@@ -120,6 +124,10 @@ def tuck_flight(q0, qdot0, tuck: TrialTuck, t, body: BodyModel, *, depth: float 
         1 is the trial's tuck pose, 0 keeps the take-off pose; the tuck pose is
         ``q0[3:] + depth * (tuck.tuck_pose - q0[3:])``, held between the trial's normalized
         times ``tuck.u_tucked`` and ``tuck.u_opening``, then opened to ``tuck.landing_pose``.
+    landing : Landing, optional, keyword-only
+        If given, the tuck opens to ``landing.pose`` instead, as late as its joint-rate bounds
+        allow for the pose to be reached ``landing.hold`` of the flight before landing
+        (:func:`vaultlib.postflight.landing.opening_window`), and holds it to landing.
 
     Returns
     -------
@@ -131,11 +139,15 @@ def tuck_flight(q0, qdot0, tuck: TrialTuck, t, body: BodyModel, *, depth: float 
     t = np.asarray(t, dtype=float)
     open_pose = np.asarray(q0, dtype=float)[3:]
     t0, span = t[0], t[-1] - t[0]
-    prof = pf.tuck_profile(
-        t, (t0, t0 + tuck.u_tucked * span), (t0 + tuck.u_opening * span, t[-1]),
-        open_pose + depth * (tuck.tuck_pose - open_pose), open_pose,
-        landing_pose=tuck.landing_pose,
-    )  # fmt: skip
+    tuck_pose = open_pose + depth * (tuck.tuck_pose - open_pose)
+    t_tucked = t0 + tuck.u_tucked * span
+    if landing is None:
+        window, land_pose = (t0 + tuck.u_opening * span, t[-1]), tuck.landing_pose
+    else:
+        window = opening_window(tuck_pose, landing, t_tucked, t[-1], span)
+        land_pose = landing.pose
+    prof = pf.tuck_profile(t, (t0, t_tucked), window, tuck_pose, open_pose,
+                           landing_pose=land_pose)  # fmt: skip
     return pf.exact_flight(q0, qdot0, prof, t, body)
 
 
@@ -169,6 +181,7 @@ class TurnsOutOfReach(ValueError):
 def tuck_depth_for_turns(
     q0, qdot0, tuck: TrialTuck, t, body: BodyModel, *, turns: float = 1.5,
     bracket: tuple[float, float] = (0.0, 1.0), xtol: float = 1e-6,
+    landing: Landing | None = None,
 ) -> float:  # fmt: skip
     """Depth of :func:`tuck_flight` at which the exact flight turns the trunk ``turns`` times.
 
@@ -183,6 +196,8 @@ def tuck_depth_for_turns(
         Depths between which the answer is sought.
     xtol : float, keyword-only
         Tolerance on the depth (brentq).
+    landing : Landing, optional, keyword-only
+        As for :func:`tuck_flight`.
 
     Returns
     -------
@@ -204,7 +219,7 @@ def tuck_depth_for_turns(
         raise ValueError(f"bracket: need lo < hi, got {bracket!r}")
 
     def excess(d: float) -> float:
-        return tuck_flight(q0, qdot0, tuck, t, body, depth=d).turns - turns
+        return tuck_flight(q0, qdot0, tuck, t, body, depth=d, landing=landing).turns - turns
 
     depths = np.linspace(lo, hi, _SCAN)
     f = np.array([excess(d) for d in depths])
@@ -259,6 +274,7 @@ class TuckSolution:
 def tuck_for_somersaults(
     q0, qdot0, tuck: TrialTuck, t, body: BodyModel, *, turns: float = 1.5,
     aim: str = "upright", bracket: tuple[float, float] = (0.0, 1.0), xtol: float = 1e-6,
+    landing: Landing | None = None,
 ) -> TuckSolution:  # fmt: skip
     """The tuck depth whose exact flight turns the trunk ``turns`` times or lands it upright.
 
@@ -275,6 +291,8 @@ def tuck_for_somersaults(
         wherever that lands it.
     bracket, xtol : keyword-only
         As for :func:`tuck_depth_for_turns`.
+    landing : Landing, optional, keyword-only
+        As for :func:`tuck_flight`: the stretched landing the flight opens to.
 
     Returns
     -------
@@ -289,8 +307,8 @@ def tuck_for_somersaults(
         raise ValueError(f"aim: must be one of {AIMS}, got {aim!r}")
     target = turns_to_upright(q0, turns=turns) if aim == "upright" else float(turns)
     depth = tuck_depth_for_turns(q0, qdot0, tuck, t, body, turns=target, bracket=bracket,
-                                 xtol=xtol)  # fmt: skip
-    flight = tuck_flight(q0, qdot0, tuck, t, body, depth=depth)
+                                 xtol=xtol, landing=landing)  # fmt: skip
+    flight = tuck_flight(q0, qdot0, tuck, t, body, depth=depth, landing=landing)
     body_turns = whole_body_turns(flight.q, flight.qdot, flight.t, body)
     shape = flight.turns - body_turns
     return TuckSolution(
