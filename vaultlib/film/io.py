@@ -106,13 +106,16 @@ def check_data(
         distances=distances,
     )
     lengths = meta["segment_lengths_m"]
+    skip = tuple(meta.get("skip_checks") or ())
     if lengths == FROM_FILM:
         lengths = checks.mean_segment_lengths(joints, rows["takeoff"], distances=distances)
+    else:  # the lengths given against the film's own, before the CM is computed with them
+        plausibility.check_lengths(distances, lengths, source=source, skip=skip)
     del distances
     plausibility.check_motion(joints, rows, fps=float(meta["fps"]), lengths=lengths,
                               frames=frames, source=source, horse=meta["horse"],
                               direction=meta.get("direction"), y_down=meta.get("y_down"),
-                              first_line=first_line)  # fmt: skip
+                              first_line=first_line, skip=skip)  # fmt: skip
     return rows
 
 

@@ -5,8 +5,9 @@
 :data:`~vaultlib.film.limits.MAX_JSON_BYTES`. :func:`resolve` finds the data file it names,
 which must be a plain file name in the same directory (nothing outside the trial's directory
 is ever read). :func:`check_meta` checks every key that does not need the CSV: types, units,
-scale, origin, direction, mass, lengths, events and horse. Each failure is a
-:class:`~vaultlib.film.checks.TrialFormatError` naming the file and the key.
+scale, origin, direction, mass, lengths, events, horse and the optional ``skip_checks`` (the
+plausibility checks a user overrides, :data:`vaultlib.film.plausibility.SKIP_CHECKS`). Each
+failure is a :class:`~vaultlib.film.checks.TrialFormatError` naming the file and the key.
 """
 
 from __future__ import annotations
@@ -30,6 +31,7 @@ from vaultlib.film.checks import (
     is_number,
     short,
 )
+from vaultlib.film.plausibility import SKIP_CHECKS
 
 __all__ = ["read_meta", "resolve", "check_meta", "data_file_name"]
 
@@ -170,6 +172,19 @@ def _check_types(meta: dict, source: str) -> None:
             raise TrialFormatError(
                 f"{source}: {key!r} must be true or false, got {short(meta[key])}"
             )
+    skip = meta.get("skip_checks")  # optional: the plausibility checks the user overrides
+    if skip is not None:
+        if not isinstance(skip, list) or not all(isinstance(v, str) for v in skip):
+            raise TrialFormatError(
+                f"{source}: 'skip_checks' must be a list of check names from {SKIP_CHECKS}, got "
+                f"{short(skip)}"
+            )
+        for name in skip:
+            if name not in SKIP_CHECKS:
+                raise TrialFormatError(
+                    f"{source}: 'skip_checks' names {short(name)}{closest(name, SKIP_CHECKS)}, "
+                    f"not one of the checks that can be skipped, {SKIP_CHECKS}"
+                )
     direction = meta.get("direction")
     if direction is not None and direction not in DIRECTIONS:
         hint = closest(str(direction), DIRECTIONS) if isinstance(direction, str) else ""
