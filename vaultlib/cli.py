@@ -17,14 +17,15 @@ import argparse
 import os
 import sys
 import warnings
+from collections.abc import Callable
 from pathlib import Path
 
-from vaultlib import __version__, film, importers, squad
+from vaultlib import __version__
 from vaultlib.constants import HORSE_HEIGHT
-from vaultlib.film import output
-from vaultlib.film.checks import DIRECTIONS, EVENT_NAMES, TrialFormatError
-from vaultlib.film.save import check_new_file, trial_paths
-from vaultlib.importers.formats import DLC_PCUTOFF
+
+# Building the parser, --help and a usage error import nothing heavy: numpy, pandas and scipy
+# come with vaultlib's packages, imported by the command that runs (and by the arguments of
+# the command being parsed: a subcommand's arguments are added when it is chosen, _Commands).
 
 REPO = Path(__file__).resolve().parent.parent
 ISSUES = "https://github.com/vaultbook/vaultbook/issues"  # where internal errors are reported
@@ -41,6 +42,23 @@ EPILOG = """examples:
   vaultbook book --data mytrials
 The events are frame numbers; without --events they are suggested from the kinematics (check
 them with --plot events.png). See the book's pages "Your own film" and "Troubleshooting"."""
+
+
+def __getattr__(name: str):
+    """``cli.film``, ``cli.importers``, ``cli.squad``: the packages, imported on first use."""
+    if name == "film":
+        from vaultlib import film
+
+        return film
+    if name == "importers":
+        from vaultlib import importers
+
+        return importers
+    if name == "squad":
+        from vaultlib import squad
+
+        return squad
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
 
 
 def _numbers(text: str, n: int | None, what: str, kind=float) -> list:
@@ -71,8 +89,39 @@ def _unit(text: str) -> str:
         raise argparse.ArgumentTypeError(f"--units: {err}") from None
 
 
+class _Commands(argparse._SubParsersAction):
+    """Subcommands whose arguments are added when the command is chosen.
+
+    Each command is registered with its name and help (all that ``vaultbook --help`` and a
+    usage error show) and a function that adds its arguments, called once, when the command
+    is parsed or its help asked for; that function imports what the arguments need (the
+    importers' formats, the export formats), so that building the parser imports none of it.
+    """
+
+    def __init__(self, *args, **kwargs):
+        super().__init__(*args, **kwargs)
+        self._pending: dict[str, Callable[[argparse.ArgumentParser], None]] = {}
+
+    def add_command(
+        self, name: str, add_arguments: Callable[[argparse.ArgumentParser], None], **kwargs
+    ) -> argparse.ArgumentParser:
+        """Register ``name`` now and its arguments, ``add_arguments(subparser)``, for later."""
+        self._pending[name] = add_arguments
+        return self.add_parser(name, **kwargs)
+
+    def __call__(self, parser, namespace, values, option_string=None):
+        add_arguments = self._pending.pop(values[0], None)
+        if add_arguments is not None:  # an unknown name falls through to argparse's error
+            add_arguments(self._name_parser_map[values[0]])
+        super().__call__(parser, namespace, values, option_string)
+
+
 def parser() -> argparse.ArgumentParser:
-    """The argument parser (also used to document the command line)."""
+    """The argument parser (also used to document the command line).
+
+    Building it imports none of numpy, pandas or scipy: each command's arguments are added when
+    that command is parsed (:class:`_Commands`).
+    """
     p = argparse.ArgumentParser(
         prog="vaultbook",
         description=DESCRIPTION,
@@ -81,15 +130,47 @@ def parser() -> argparse.ArgumentParser:
     )
     p.add_argument("--version", action="version", version=f"vaultlib {__version__}")
     p.add_argument("--debug", action="store_true", help="show the traceback of an internal error")
-    sub = p.add_subparsers(dest="command", required=True, metavar="COMMAND")
-
-    imp = sub.add_parser(
+    sub = p.add_subparsers(dest="command", required=True, metavar="COMMAND", action=_Commands)
+    sub.add_command(
         "import",
+        _import_arguments,
         help="a digitizing tool's export -> a trial directory",
         description="Read a Kinovea, Tracker, DLTdv, DeepLabCut (CSV or .h5), TRC or C3D "
         "export and "
         "write it as a trial (NAME.csv + NAME.json) in the public format.",
     )
+    sub.add_command("check", _check_arguments, help="validate the trials of a directory")
+    sub.add_command(
+        "assess",
+        _assess_arguments,
+        help="Table III.1 of each trial of one or more directories",
+    )
+    sub.add_command("export", _export_arguments, help="write trials as TRC, CSV or OpenSim .mot "
+                    "files", description="Write each trial of DIR for another tool: the joints "
+                    "as TRC markers (mm, X forward, Y up, Z = 0) or CSV columns (m), or x1..x7 "
+                    "as an OpenSim .mot (x1, x2 in m, angles in degrees).")  # fmt: skip
+    sub.add_command("optimize", _optimize_arguments, help="the individualized optimization of "
+                    "each gymnast", description="One optimization (multistart) a gymnast: a "
+                    "directory, or a 'subject' key in the metadata; rows to -o (.csv or .json). "
+                    "Exit 1 if any gymnast failed. Progress on stderr.")  # fmt: skip
+    sub.add_command(
+        "book",
+        _book_arguments,
+        help="rebuild the whole book on the trials of a directory",
+        description="Check the trials, execute every chapter on them (one per core at a "
+        "time), then run this environment's jupyter-book on the book. The HTML goes to OUTPUT "
+        "(default "
+        "DATA/_book), never to the repository's _build; nothing is installed. Exit code 1 "
+        "if a trial does not load or a chapter fails (one line per failed chapter).",
+    )
+    return p
+
+
+def _import_arguments(imp: argparse.ArgumentParser) -> None:
+    from vaultlib import importers
+    from vaultlib.film.checks import DIRECTIONS
+    from vaultlib.importers.formats import DLC_PCUTOFF
+
     imp.add_argument("export", type=Path, help="the tool's export file")
     imp.add_argument("-o", "--output", type=Path, default=Path("."), help="output directory")
     imp.add_argument(
@@ -176,29 +257,66 @@ def parser() -> argparse.ArgumentParser:
     imp.add_argument("--name", help="trial name (default: the export's file name)")
     imp.add_argument("--plot", type=Path, help="save a plot of the events to this image file")
 
-    chk = sub.add_parser("check", help="validate the trials of a directory")
+
+def _check_arguments(chk: argparse.ArgumentParser) -> None:
     chk.add_argument("directory", type=Path)
-    ass = sub.add_parser("assess", help="Table III.1 of each trial of one or more directories")
+
+
+def _assess_arguments(ass: argparse.ArgumentParser) -> None:
     ass.add_argument("directory", type=Path, nargs="+")
     ass.add_argument("--cutoff", type=float, default=6.0, help="Butterworth cut-off (Hz)")
-    squad.add_commands(sub, ass)  # assess --format/-o, export, optimize
-    bk = sub.add_parser(
-        "book",
-        help="rebuild the whole book on the trials of a directory",
-        description="Check the trials, execute every chapter on them (one per core at a "
-        "time), then run this environment's jupyter-book on the book. The HTML goes to OUTPUT "
-        "(default "
-        "DATA/_book), never to the repository's _build; nothing is installed. Exit code 1 "
-        "if a trial does not load or a chapter fails (one line per failed chapter).",
+    ass.add_argument(
+        "--format",
+        choices=("table", "csv", "json"),
+        default=None,
+        help="output layout (default: from -o's extension, else table)",
     )
+    ass.add_argument("-o", "--output", type=Path, help="write the table to this file")
+    ass.add_argument("--force", action="store_true", help="replace an existing -o file")
+
+
+def _export_arguments(exp: argparse.ArgumentParser) -> None:
+    from vaultlib.importers.writers import EXPORTS
+
+    exp.add_argument("directory", type=Path)
+    exp.add_argument("--to", choices=EXPORTS, required=True)
+    exp.add_argument("-o", "--output", type=Path, required=True, help="output directory")
+    exp.add_argument("--force", action="store_true", help="replace existing exported files")
+
+
+def _optimize_arguments(opt: argparse.ArgumentParser) -> None:
+    from vaultlib.squad import LIMITS
+
+    opt.add_argument("directory", type=Path, nargs="+")
+    opt.add_argument("-o", "--output", type=Path, required=True, help=".csv or .json file")
+    opt.add_argument("--force", action="store_true", help="replace an existing -o file")
+    opt.add_argument("--jobs", type=int, default=1, help="parallel workers (loky processes)")
+    opt.add_argument("--scheduler", metavar="ADDRESS", help="a Dask scheduler's address")
+    opt.add_argument("--seed", type=int, default=0, help="seed (each gymnast derives its own)")
+    opt.add_argument("--starts", type=int, default=8, help="starts of each multistart")
+    opt.add_argument("--maxiter", type=int, default=100, help="iterations per local stage")
+    opt.add_argument(
+        "--limits",
+        type=int,
+        default=LIMITS,
+        metavar="N",
+        help="report the N limits that hold each optimum back (0: none)",
+    )
+
+
+def _book_arguments(bk: argparse.ArgumentParser) -> None:
     bk.add_argument("--data", type=Path, required=True, help="trial directory")
     bk.add_argument(
         "-o", "--output", type=Path, help="folder for the HTML book (default: DATA/_book)"
     )
-    return p
 
 
 def _import(args) -> int:
+    from vaultlib import film, importers
+    from vaultlib.film import output
+    from vaultlib.film.checks import DIRECTIONS, EVENT_NAMES
+    from vaultlib.film.save import check_new_file, trial_paths
+
     if args.plot is not None and args.plot.suffix.lower() not in PLOT_SUFFIXES:
         raise ValueError(f"--plot {args.plot}: the file must end in one of {PLOT_SUFFIXES}")
     if args.output.exists() and not args.output.is_dir():
@@ -260,6 +378,8 @@ def _import(args) -> int:
 
 def _plot(trial, path: Path, *, force: bool, inputs) -> None:
     os.environ.setdefault("MPLBACKEND", "Agg")  # a file, never a window
+    from vaultlib import film
+    from vaultlib.film import output
     from vaultlib.importers import events
     from vaultlib.views.plotting import plot_events
 
@@ -278,6 +398,9 @@ def _check(directory: Path) -> int:
     paths = sorted(p for p in directory.glob("*.json") if not p.name.startswith("."))
     if not paths:
         raise FileNotFoundError(f"no trial metadata (*.json) in {directory}")
+    from vaultlib import film
+    from vaultlib.film.checks import EVENT_NAMES, TrialFormatError
+
     bad, names = 0, {}
     for path in paths:
         try:
@@ -299,7 +422,7 @@ def _check(directory: Path) -> int:
 
 def _message(err: BaseException) -> str:
     """One line (or a few) for an error: the data's message, or an internal error's report."""
-    if isinstance(err, TrialFormatError | ValueError):
+    if isinstance(err, ValueError):  # a TrialFormatError too (its subclass)
         return str(err)
     if isinstance(err, OSError):
         where = f"{err.filename}: " if err.filename is not None else ""
@@ -308,19 +431,6 @@ def _message(err: BaseException) -> str:
         f"internal error ({type(err).__name__}: {err}); please report it with the command at "
         f"{ISSUES} (rerun with --debug to see the traceback)"
     )
-
-
-def _assess(directory: Path, cutoff: float) -> int:
-    import pandas as pd
-
-    from vaultlib import assessment
-
-    trials = film.load_trials(directory)
-    table = pd.DataFrame({t.name: assessment.assess(t, cutoff=cutoff) for t in trials})
-    table.insert(0, "unit", [assessment.UNITS[v] for v in table.index])
-    print(f"Table III.1 variables, Butterworth cut-off {cutoff:g} Hz")
-    print(table.to_string(float_format=lambda v: f"{v:.3f}"))
-    return 0
 
 
 def _book(data: Path, output: Path | None) -> int:
@@ -359,15 +469,17 @@ def main(argv=None) -> int:
             return _import(args)
         if args.command == "check":
             return 1 if _check(args.directory) else 0
-        if args.command in squad.COMMANDS:
-            return squad.run(args)
-        return _book(args.data, args.output)
+        if args.command == "book":
+            return _book(args.data, args.output)
+        from vaultlib import squad
+
+        return squad.run(args)  # assess, export, optimize: squad.COMMANDS
     except KeyboardInterrupt:
         print("error: interrupted", file=sys.stderr)
         return 130
     except Exception as err:
         print(f"error: {_message(err)}", file=sys.stderr)
-        data = isinstance(err, TrialFormatError | ValueError | OSError)
+        data = isinstance(err, ValueError | OSError)  # TrialFormatError is a ValueError
         if not data and debug:
             import traceback
 

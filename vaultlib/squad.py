@@ -279,47 +279,6 @@ def write_table(table: pd.DataFrame, output, *, format: str | None = None,
 COMMANDS = ("assess", "export", "optimize")
 
 
-def add_commands(sub, assess) -> None:
-    """Add ``assess``'s batch options and the ``export`` and ``optimize`` subcommands."""
-    from vaultlib.importers.writers import EXPORTS
-
-    assess.add_argument(
-        "--format",
-        choices=("table", "csv", "json"),
-        default=None,
-        help="output layout (default: from -o's extension, else table)",
-    )
-    assess.add_argument("-o", "--output", type=Path, help="write the table to this file")
-    assess.add_argument("--force", action="store_true", help="replace an existing -o file")
-    exp = sub.add_parser("export", help="write trials as TRC, CSV or OpenSim .mot files",
-                         description="Write each trial of DIR for another tool: the joints as "
-                         "TRC markers (mm, X forward, Y up, Z = 0) or CSV columns (m), or x1..x7 "
-                         "as an OpenSim .mot (x1, x2 in m, angles in degrees).")  # fmt: skip
-    exp.add_argument("directory", type=Path)
-    exp.add_argument("--to", choices=EXPORTS, required=True)
-    exp.add_argument("-o", "--output", type=Path, required=True, help="output directory")
-    exp.add_argument("--force", action="store_true", help="replace existing exported files")
-    opt = sub.add_parser("optimize", help="the individualized optimization of each gymnast",
-                         description="One optimization (multistart) a gymnast: a directory, or "
-                         "a 'subject' key in the metadata; rows to -o (.csv or .json). Exit 1 if "
-                         "any gymnast failed. Progress on stderr.")  # fmt: skip
-    opt.add_argument("directory", type=Path, nargs="+")
-    opt.add_argument("-o", "--output", type=Path, required=True, help=".csv or .json file")
-    opt.add_argument("--force", action="store_true", help="replace an existing -o file")
-    opt.add_argument("--jobs", type=int, default=1, help="parallel workers (loky processes)")
-    opt.add_argument("--scheduler", metavar="ADDRESS", help="a Dask scheduler's address")
-    opt.add_argument("--seed", type=int, default=0, help="seed (each gymnast derives its own)")
-    opt.add_argument("--starts", type=int, default=8, help="starts of each multistart")
-    opt.add_argument("--maxiter", type=int, default=100, help="iterations per local stage")
-    opt.add_argument(
-        "--limits",
-        type=int,
-        default=LIMITS,
-        metavar="N",
-        help="report the N limits that hold each optimum back (0: none)",
-    )
-
-
 def _export(args) -> int:
     """``export``: every target checked (and its name confined to -o) before any is written."""
     from vaultlib.importers.writers import export_trial

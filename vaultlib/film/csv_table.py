@@ -24,7 +24,6 @@ import warnings
 from pathlib import Path
 
 import numpy as np
-from scipy.interpolate import CubicSpline
 
 from vaultlib.film import checks, limits
 from vaultlib.film.checks import TrialFormatError
@@ -247,6 +246,8 @@ def interpolate_gaps(raw, frames, time, max_gap, *, source, first_line) -> tuple
         )
     if isinstance(max_gap, bool) or not isinstance(max_gap, int) or max_gap < 1:
         raise ValueError(f"fill_gaps must be a positive number of frames, got {max_gap!r}")
+    from scipy.interpolate import CubicSpline  # only for gaps: `vaultbook check` stays light
+
     out = raw.copy()
     filled: dict[str, set] = {}
     for k in np.flatnonzero(missing.any(axis=0)):
