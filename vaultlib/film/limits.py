@@ -34,7 +34,7 @@ MAX_TEXT_CHARS = 200
 __all__ = [
     "MAX_FRAMES", "MAX_FILE_BYTES", "MAX_JSON_BYTES", "MAX_FRAME_NUMBER", "MAX_FRAME_JUMP",
     "MAX_TEXT_CHARS", "read_bytes", "decode_text", "quote", "check_row_count",
-    "check_frame_span",
+    "check_frame_span", "MAX_POINTS", "MAX_COLUMNS", "MAX_VALUES", "MAX_INFLATION",
 ]  # fmt: skip
 
 
@@ -141,3 +141,20 @@ def check_frame_span(frames, *, source: str, row_offset: int = 1, what: str = "r
             f"{source}: the frames span {span} frames ({int(frames.min())} to "
             f"{int(frames.max())}), more than the {MAX_FRAMES} a reader accepts; cut the film"
         )
+
+
+# points (markers, body parts) of one export: a vault needs 6, a full-body marker set ~100; a
+# C3D file's POINT:USED beyond this is corrupt (its 16 bits allow 65 535)
+MAX_POINTS = 1_000
+# values a row (frame) of one export holds (columns): MAX_POINTS points of up to 4 numbers
+# (x, y, z, residual; DeepLabCut's x, y, likelihood), checked before a table is read
+MAX_COLUMNS = 4 * MAX_POINTS
+# numbers (cells) of one export's table, all rows and columns (counted): at 8 bytes each as much
+# memory as the largest file a reader accepts (MAX_FILE_BYTES), so a file whose table declares
+# more (e.g. a compressed .h5 of a few MB) is refused before its data are read
+MAX_VALUES = MAX_FILE_BYTES // 8
+# times its file's size (bytes of values declared / bytes on disk, the file counted as at least
+# 1 MiB) a table in a compressed container (.h5) may declare: DeepLabCut writes its tables
+# uncompressed, and tracks of floats compress 1-3 times; a table declaring more is mostly
+# unwritten chunks or one repeated value, a few kB on disk that would cost GB to read
+MAX_INFLATION = 16

@@ -5,6 +5,12 @@ The file holds one pandas DataFrame (key ``df_with_missing``) whose columns are 
 coords`` (multi-animal), ``coords`` being ``x``, ``y``, ``likelihood``; one row a frame, the
 index the frame number from 0. Coordinates are pixels, y down. Reading needs PyTables (the
 ``formats`` extra: ``pip install vaultlib[formats]``).
+
+The table's declared shape is read first, from the HDF5 metadata alone (a compressed file of a
+few MB can declare millions of rows): its rows, columns and values are checked against
+:data:`~vaultlib.film.limits.MAX_FRAMES`, :data:`~vaultlib.film.limits.MAX_COLUMNS` and
+:data:`~vaultlib.film.limits.MAX_VALUES`, and its value blocks must be numbers (never pickled
+Python objects, which reading would unpickle), before pandas reads any data.
 """
 
 from __future__ import annotations
@@ -13,6 +19,7 @@ from pathlib import Path
 
 import numpy as np
 
+from vaultlib.film import limits
 from vaultlib.film.checks import TrialFormatError
 from vaultlib.importers.formats import DLC_PCUTOFF, Tracks
 
@@ -25,7 +32,7 @@ def _frame(path: Path, key: str | None):
     import pandas as pd
 
     try:
-        import tables  # noqa: F401  (pandas.read_hdf needs it)
+        import tables  # pandas.read_hdf needs it; the declared shape is read with it
     except ImportError:
         raise ImportError(
             f"{path}: reading DeepLabCut's .h5 needs PyTables: pip install 'vaultlib[formats]' "
@@ -41,10 +48,79 @@ def _frame(path: Path, key: str | None):
                         "(df_with_missing)"
                     )
                 key = keys[0]
+            elif "/" + key.strip("/") not in keys:
+                raise TrialFormatError(
+                    f"{path}: no table {key!r} in the file; it holds {keys}: give key= one of them"
+                )
+            _check_declared(tables, store.get_node(key), path, key)
             return store[key]
-    except (OSError, ValueError, TypeError, KeyError, RuntimeError) as err:  # HDF5ExtError
+    except TrialFormatError:
+        raise
+    except Exception as err:  # HDF5ExtError, NoSuchNodeError...: any failure is the file's
         first = str(err).strip().splitlines()[-1] if str(err).strip() else type(err).__name__
-        raise TrialFormatError(f"{path}: not a pandas HDF5 table ({first})") from None
+        raise TrialFormatError(
+            f"{path}: not a pandas HDF5 table ({first[: limits.MAX_TEXT_CHARS]}); give the .h5 "
+            "DeepLabCut's analyze_videos wrote, or its CSV (save_as_csv=True)"
+        ) from None
+
+
+def _check_declared(tables, node, path: Path, key: str) -> None:
+    """Refuse a table whose declared rows, columns or values exceed the limits, or whose values
+    are not numbers, from the HDF5 metadata alone (no data read); ``tables`` is PyTables."""
+    if node is None:
+        raise TrialFormatError(f"{path}: no table {key!r} in the file")
+    leaves = [node] if isinstance(node, tables.Leaf) else list(node._f_walknodes("Leaf"))
+    total = declared = most = 0
+    for leaf in leaves:
+        where = f"{path}: table {key!r} ({leaf._v_pathname})"
+        if isinstance(leaf, tables.VLArray):
+            raise TrialFormatError(
+                f"{where} holds Python objects (pickled), not numbers; DeepLabCut writes numbers "
+                "only: give its analyze_videos output, or its CSV"
+            )
+        if isinstance(leaf, tables.Table):
+            rows = int(leaf.nrows)
+            kinds = {n: (int(np.prod(d.shape)), d.base) for n, d in leaf.coldtypes.items()}
+        else:
+            rows = int(leaf.shape[0]) if leaf.shape else 1
+            kinds = {leaf.name: (int(np.prod(leaf.shape[1:])), leaf.atom.dtype)}
+        width = sum(n for n, _ in kinds.values())
+        for name, (_, dtype) in kinds.items():
+            if "values" in name and dtype.kind not in "fiub":
+                raise TrialFormatError(
+                    f"{where}: the values {name!r} are {dtype} ({dtype.kind!r}), not numbers; "
+                    "DeepLabCut writes x, y and likelihood as floats"
+                )
+        if rows > limits.MAX_FRAMES:
+            raise TrialFormatError(
+                f"{where} declares {rows} rows (frames), more than the {limits.MAX_FRAMES} a "
+                "reader accepts (vaultlib.film.limits.MAX_FRAMES); analyse the vault's part of "
+                "the video only, or is it the right file?"
+            )
+        if width > limits.MAX_COLUMNS:
+            raise TrialFormatError(
+                f"{where} declares {width} values a row, more than the {limits.MAX_COLUMNS} "
+                "columns a reader accepts (vaultlib.film.limits.MAX_COLUMNS); is it the right "
+                "file?"
+            )
+        total += rows * width
+        declared += int(leaf.size_in_memory)
+        most = max(most, rows)
+    if total > limits.MAX_VALUES:
+        raise TrialFormatError(
+            f"{path}: table {key!r} declares {total} values, more than the {limits.MAX_VALUES} "
+            "a reader accepts (vaultlib.film.limits.MAX_VALUES); analyse the vault's part of the "
+            "video only, or is it the right file?"
+        )
+    size = path.stat().st_size
+    if declared > limits.MAX_INFLATION * max(size, 2**20):
+        raise TrialFormatError(
+            f"{path}: table {key!r} declares {declared} bytes of values ({most} rows), "
+            f"{declared / max(size, 1):.0f} times the file's {size} bytes (at most "
+            f"{limits.MAX_INFLATION} times, or {limits.MAX_INFLATION} MiB for a file under 1 MiB:"
+            " vaultlib.film.limits.MAX_INFLATION); its rows are not in the file: analyse the "
+            "video again, or save the table uncompressed"
+        )
 
 
 def read_deeplabcut_h5(path, *, likelihood: float = DLC_PCUTOFF, key: str | None = None) -> Tracks:
@@ -93,7 +169,12 @@ def read_deeplabcut_h5(path, *, likelihood: float = DLC_PCUTOFF, key: str | None
     xy = np.empty((len(df), len(names), 2))
     low: dict[str, list[int]] = {}
     for p, name in enumerate(names):
-        values = {k: df[cols[name][k]].to_numpy(dtype=float) for k in ("x", "y", "likelihood")}
+        try:
+            values = {k: df[cols[name][k]].to_numpy(dtype=float) for k in ("x", "y", "likelihood")}
+        except (ValueError, TypeError) as err:
+            raise TrialFormatError(
+                f"{source}: body part {name!r}: its x, y or likelihood are not numbers ({err})"
+            ) from None
         keep = values["likelihood"] >= likelihood
         xy[:, p, 0] = np.where(keep, values["x"], np.nan)
         xy[:, p, 1] = np.where(keep, values["y"], np.nan)
