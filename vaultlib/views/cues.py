@@ -84,7 +84,7 @@ def flat_directions(result) -> frozenset[str]:
 
 
 def cues(optimum: pd.Series, film: pd.Series, spread: pd.Series, *,
-         flat=frozenset()) -> pd.DataFrame:  # fmt: skip
+         flat=frozenset(), truth: pd.Series | None = None) -> pd.DataFrame:  # fmt: skip
     """The cues of an optimum for the gymnast of a film-measured reference trial.
 
     Parameters
@@ -99,6 +99,10 @@ def cues(optimum: pd.Series, film: pd.Series, spread: pd.Series, *,
         digitizing error (same units; :func:`film_spread`).
     flat : set of str, keyword-only
         Variables along which the optimum is flat (:func:`flat_directions`): never cues.
+    truth : pandas.Series, optional, keyword-only
+        The reference trial's true values, where the data has them (the synthetic
+        reconstruction): each cue then also quotes the change against the true motion, and
+        the table gives the film's bias.
 
     Returns
     -------
@@ -134,12 +138,33 @@ def cues(optimum: pd.Series, film: pd.Series, spread: pd.Series, *,
         elif given:
             text = (f"{c.action.format(dir=words)}: {amount} {words} than the film "
                     f"({spread_words}, the film's spread)")  # fmt: skip
+            if truth is not None:
+                text += "; " + _against_truth(c, optimum, truth)
         else:
             text = (f"No cue on {c.variable}: the optimum differs from the film by {amount}, "
                     f"within {EVIDENCE:g} times the film's spread ({spread_words})")  # fmt: skip
         rows[c.variable] = {"change": change, "spread": sd, "ratio": abs(change) / sd,
                             "given": given, "unit": c.unit, "text": text}  # fmt: skip
+        if truth is not None:
+            true = float(truth[c.variable])
+            rows[c.variable] |= {
+                "change_truth": c.scale * (float(optimum[c.variable]) - true),
+                "film_bias": c.scale * (float(film[c.variable]) - true),
+            }
     return pd.DataFrame.from_dict(rows, orient="index")
+
+
+def _against_truth(c: Cue, optimum: pd.Series, truth: pd.Series) -> str:
+    """The cue's change measured from the true motion instead of the film, in words."""
+    if c.variable not in truth.index or not np.isfinite(float(truth[c.variable])):
+        raise ValueError(f"cues: truth has no finite {c.variable}")
+    change = c.scale * (float(optimum[c.variable]) - float(truth[c.variable]))
+    sign = decide.sign(change, what=f"the change of {c.variable} from the truth",
+                       atol=10.0 ** -(c.decimals + 3))  # fmt: skip
+    return (
+        f"against the true motion {abs(change):.{c.decimals}f} {c.unit} "
+        f"{c.more if sign > 0 else c.less}"
+    )
 
 
 def cue_text(table: pd.DataFrame, *, inline: bool = False) -> str:
