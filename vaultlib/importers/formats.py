@@ -76,6 +76,9 @@ class Tracks:
         What the file holds besides trajectories and the reader skipped (Kinovea's key images,
         lengths, angles, stopwatches...), one sentence each; recorded in the imported trial's
         ``meta["import"]["skipped"]``.
+    rate : float or None
+        The frame rate the file declares (frames/s; TRC's ``DataRate``, checked against its
+        time column), which the import takes as the trial's; None when it declares none.
     """
 
     names: tuple
@@ -88,6 +91,7 @@ class Tracks:
     source: str
     low_confidence: dict = field(default_factory=dict)
     notes: tuple = ()
+    rate: float | None = None
 
 
 def number(cell: str, *, source: str, where: str) -> float:

@@ -196,6 +196,8 @@ def import_trial(
     source = tracks.source
     mapping = resolve_mapping(tracks.names, mapping, source)
     mass, lengths, horse = _subject(mass, lengths, horse, source)
+    if fps is None and tracks.rate is not None:
+        fps = tracks.rate  # the rate the file declares (and its reader checked), as written
     if fps is None:
         if tracks.time is None or len(tracks.time) < 2:
             raise TrialFormatError(

@@ -18,31 +18,48 @@ one cell a value and one ``<Row>`` a line, tables separated by an empty row:
 
 Rows are placed by their index in the block and the frame rate, as in the text export: a block
 with missing frames is refused, naming the track and the line. Cells skipped with ``ss:Index``
-are empty. Parsing goes through :mod:`defusedxml`: a document declaring entities (an "entity
-bomb") or referring to external resources is refused; no entity is ever expanded.
+are empty. Nothing is expanded before it is bounded: the workbook's rows are counted from its
+bytes (:data:`MAX_ROWS`) before it is parsed, a cell's ``ss:Index`` and ``ss:MergeAcross`` must
+stay within :data:`MAX_COLUMNS` (only cells holding text are kept), and the tracks' frames are
+checked against :mod:`vaultlib.film.limits` before the frame grid is allocated. Parsing goes
+through :mod:`defusedxml`: a document declaring entities (an "entity bomb") or referring to
+external resources is refused; no entity is ever expanded.
 """
 
 from __future__ import annotations
 
+import math
 import re
 import unicodedata
-import xml.sax
+import xml.parsers.expat
 from pathlib import Path
 
 import numpy as np
 
+from vaultlib.film import checks, limits
 from vaultlib.film.checks import TrialFormatError
-from vaultlib.importers.formats import Tracks, number
-from vaultlib.importers.kinovea import _timecode
+from vaultlib.importers.formats import _NUMBER, Tracks, number
+from vaultlib.importers.kinovea import _check_overlap, _timecode
 from vaultlib.importers.unit_names import canonical_units
 
-__all__ = ["read_kinovea_xml", "is_spreadsheetml", "worksheet_rows"]
+__all__ = ["MAX_ROWS", "MAX_COLUMNS", "read_kinovea_xml", "is_spreadsheetml", "worksheet_rows"]
 
 SS = "urn:schemas-microsoft-com:office:spreadsheet"
 # titles of Kinovea's tables that are not trajectories (English and French exports)
 _TABLES = ("key images", "key image", "images cles", "image cle", "points", "lines", "lignes",
            "angles", "stopwatches", "chronometres", "chronos")  # fmt: skip
 _TIME = ("t", "time", "temps")
+_NUMERIC = re.compile(r"[-+]?[\d.,:eE+-]+")  # a cell that looks like a number or a timecode
+# rows of the workbook (one a track and frame, a few a table): a track may not hold more than
+# MAX_FRAMES frames, and a worksheet of Excel (2007 and later) holds 1 048 576 rows, so a
+# workbook with more is no spreadsheet's; counted from the bytes before any XML is parsed
+MAX_ROWS = limits.MAX_FRAMES
+# columns of a row (the last a cell's ss:Index and ss:MergeAcross reach): Excel 2003, whose
+# format SpreadsheetML is, holds 256 (A to IV); Kinovea's tables use at most 5
+MAX_COLUMNS = 256
+_WORKSHEET, _ROW, _CELL, _DATA = (f"{SS} {local}" for local in ("Worksheet", "Row", "Cell", "Data"))
+_ROW_TAGS = (b"<Row", b"<ss:Row")  # the start of a row (default namespace or ss: prefix)
+_CHUNK_BYTES = 2**20  # bytes read at a time when the rows are counted
 
 
 def is_spreadsheetml(head: bytes) -> bool:
@@ -53,92 +70,150 @@ def is_spreadsheetml(head: bytes) -> bool:
     )
 
 
-class _Rows(xml.sax.ContentHandler):
-    """Collects (line, [cell texts]) of the first worksheet's rows."""
+class _Rows:
+    """Collects (line, [(column, text) of each cell holding text]) of the first worksheet's rows
+    (columns from 0); empty cells, skipped (``ss:Index``) or merged ones are not stored. Its
+    methods are an expat parser's handlers (names ``"<namespace> <local name>"``)."""
 
-    def __init__(self):
-        super().__init__()
-        self.rows: list[tuple[int, list[str]]] = []
+    def __init__(self, parser):
+        self._parser = parser
+        self.rows: list[tuple[int, list[tuple[int, str]]]] = []
         self.sheets = 0
         self._row = None
-        self._cell = None
+        self._col = 0  # the column of the next cell
+        self._cell = None  # (column, columns merged to its right) of the open cell
         self._text: list[str] | None = None
-        self._has_data = False
+        self._data = ""
 
-    def startElementNS(self, name, qname, attrs):  # noqa: N802 (SAX API)
-        uri, local = name
-        if uri != SS:
-            return
-        if local == "Worksheet":
+    def _attr(self, attrs, key: str, line: int, low: int) -> int | None:
+        """A cell's ss:Index or ss:MergeAcross, a whole number >= ``low``; None if absent."""
+        text = attrs.get(f"{SS} {key}")
+        if text is None:
+            return None
+        if not re.fullmatch(r"\s*[0-9]{1,9}\s*", text) or int(text) < low:
+            raise TrialFormatError(
+                f"line {line}: ss:{key}={limits.quote(text, 40)} must be a whole number from "
+                f"{low} to {MAX_COLUMNS}; export the workbook again from Kinovea"
+            )
+        return int(text)
+
+    def start(self, name, attrs):
+        if name == _CELL:
+            if self._row is not None:
+                self._open_cell(attrs)
+        elif name == _DATA:
+            if self._cell is not None:
+                self._text = []
+        elif name == _ROW:
+            if self.sheets == 1:
+                self._row, self._col = (self._parser.CurrentLineNumber, []), 0
+        elif name == _WORKSHEET:
             self.sheets += 1
-        if self.sheets != 1:
-            return
-        line = self._locator.getLineNumber()
-        if local == "Row":
-            self._row = (line, [])
-        elif local == "Cell" and self._row is not None:
-            index = attrs.get((SS, "Index"))
-            cells = self._row[1]
+
+    def _open_cell(self, attrs):
+        merge = 0
+        if attrs:
+            line = self._parser.CurrentLineNumber
+            index = self._attr(attrs, "Index", line, 1)
             if index is not None:
-                k = int(index) - 1
-                if k < len(cells):
+                if index - 1 < self._col:
                     raise TrialFormatError(f"line {line}: ss:Index={index} goes back")
-                cells.extend([""] * (k - len(cells)))
-            self._cell = int(attrs.get((SS, "MergeAcross"), 0) or 0)
-            self._has_data = False
-        elif local == "Data" and self._cell is not None:
-            self._text = []
+                self._col = index - 1
+            merge = self._attr(attrs, "MergeAcross", line, 0) or 0
+            if self._col + merge >= MAX_COLUMNS:
+                raise TrialFormatError(
+                    f"line {line}: a cell reaches column {self._col + merge + 1} (ss:Index, "
+                    f"ss:MergeAcross), beyond the {MAX_COLUMNS} of a worksheet "
+                    "(vaultlib.importers.spreadsheetml.MAX_COLUMNS): not a Kinovea export"
+                )
+        self._cell, self._data = (self._col, merge), ""
 
     def characters(self, content):
         if self._text is not None:
             self._text.append(content)
 
-    def endElementNS(self, name, qname):  # noqa: N802 (SAX API)
-        uri, local = name
-        if uri != SS or self.sheets != 1:
-            return
-        if local == "Data" and self._text is not None:
-            self._row[1].append("".join(self._text).strip())
-            self._text = None
-            self._has_data = True
-        elif local == "Cell" and self._row is not None:
-            cells = self._row[1]
-            if not self._has_data:
-                cells.append("")  # an empty <Cell/>
-            cells.extend([""] * (self._cell or 0))  # a merged cell spans the next ones
-            self._cell = None
-        elif local == "Row" and self._row is not None:
+    def end(self, name):
+        if name == _DATA:
+            if self._text is not None:
+                self._data = "".join(self._text).strip()
+                self._text = None
+        elif name == _CELL:
+            if self._cell is not None:
+                col, merge = self._cell
+                if self._data:
+                    self._row[1].append((col, self._data))
+                self._col = col + 1 + merge  # a merged cell spans the next ones
+                self._cell = None
+        elif name == _ROW and self._row is not None:
             self.rows.append(self._row)
             self._row = None
+            if len(self.rows) > MAX_ROWS:
+                raise TrialFormatError(f"more than {MAX_ROWS} rows{_TOO_MANY_ROWS}")
 
 
-def worksheet_rows(path) -> tuple[list[tuple[int, list[str]]], str]:
-    """((line, cell texts) of each row of the first worksheet, source); entities refused."""
+_TOO_MANY_ROWS = (
+    ", more than any export of a vault's film (vaultlib.importers.spreadsheetml.MAX_ROWS: a "
+    "track of at most vaultlib.film.limits.MAX_FRAMES frames); cut the film to the vault in "
+    "Kinovea and export again"
+)
+
+
+def _count_rows(path: Path, *, stop: int) -> int:
+    """Row elements in the file's bytes, counted in chunks before any XML is parsed; the count
+    ends once more than ``stop`` are seen (so a huge file costs what ``stop`` rows cost)."""
+    n, last = 0, b""
+    with path.open("rb") as f:
+        while chunk := f.read(_CHUNK_BYTES):
+            for tag in _ROW_TAGS:  # a tag across the boundary: in the join of the chunks' ends
+                k = len(tag) - 1
+                n += chunk.count(tag) + (last[-k:] + chunk[:k]).count(tag)
+            if n > stop:
+                break
+            last = chunk
+    return n
+
+
+def worksheet_rows(path) -> tuple[list[tuple[int, list[tuple[int, str]]]], str]:
+    """((line, [(column, text) of each cell holding text]) of each row of the first
+    worksheet, source); entities refused, rows and columns bounded before they are kept."""
     path = Path(path)
-    if not path.is_file():
-        raise FileNotFoundError(f"export file not found: {path}")
+    if not path.is_file() or path.stat().st_size > limits.MAX_FILE_BYTES:
+        limits.read_bytes(path, what="export file")  # raises: not found, or too large
     source = str(path)
+    n_rows = _count_rows(path, stop=MAX_ROWS)
+    if n_rows > MAX_ROWS:
+        raise TrialFormatError(f"{source}: more than {MAX_ROWS} <Row> elements{_TOO_MANY_ROWS}")
     try:
         import defusedxml
-        import defusedxml.sax
+        import defusedxml.expatreader
     except ImportError:  # never fall back to an XML parser that expands entities
         raise ImportError(
             f"{source}: reading Kinovea's XML workbook needs defusedxml: pip install defusedxml"
         ) from None
-    handler = _Rows()
-    parser = defusedxml.sax.make_parser()
-    parser.setFeature(xml.sax.handler.feature_namespaces, True)
-    parser.setContentHandler(handler)
+    # expat itself (SAX's Python layer costs 3 times the parse), with defusedxml's guards: a
+    # declared entity or an external reference raises, so no entity is ever expanded
+    guard = defusedxml.expatreader.DefusedExpatParser()
+    parser = xml.parsers.expat.ParserCreate(namespace_separator=" ")
+    parser.EntityDeclHandler = guard.defused_entity_decl
+    parser.UnparsedEntityDeclHandler = guard.defused_unparsed_entity_decl
+    parser.ExternalEntityRefHandler = guard.defused_external_entity_ref_handler
+    handler = _Rows(parser)
+    parser.StartElementHandler = handler.start
+    parser.EndElementHandler = handler.end
+    parser.CharacterDataHandler = handler.characters
+    parser.buffer_text = True
     try:
-        parser.parse(source)
+        with path.open("rb") as f:
+            parser.ParseFile(f)
     except defusedxml.DefusedXmlException as err:
         raise TrialFormatError(
             f"{source}: the XML declares entities or external references ({err}); they are "
             "never expanded: export the workbook again from Kinovea"
         ) from None
-    except xml.sax.SAXParseException as err:
+    except xml.parsers.expat.ExpatError as err:
         raise TrialFormatError(
-            f"{source}: line {err.getLineNumber()}: not well-formed XML ({err.getMessage()})"
+            f"{source}: line {err.lineno}: not well-formed XML "
+            f"({xml.parsers.expat.ErrorString(err.code)})"
         ) from None
     except TrialFormatError as err:
         raise TrialFormatError(f"{source}: {err}") from None
@@ -159,8 +234,19 @@ def read_kinovea_xml(path, *, time_unit: str | None = None, fps: float | None = 
     units = None
     current = None
     skipping = None
-    for line, cells in rows:
-        filled = [c for c in cells if c]
+    for line, row in rows:
+        if (
+            skipping is None
+            and current is not None
+            and current["cols"] is not None
+            and len(row) == 3
+            and _NUMERIC.fullmatch(row[0][1])
+            and _NUMERIC.fullmatch(row[1][1])
+            and _NUMERIC.fullmatch(row[2][1])
+        ):
+            _data_row(current, line, row, time_unit, source)  # the common row, at once
+            continue
+        filled = [text for _, text in row]
         if not filled:
             current, skipping = None, None
             continue
@@ -213,20 +299,7 @@ def read_kinovea_xml(path, *, time_unit: str | None = None, fps: float | None = 
                 f"{source}: line {line}: data {filled[:3]} outside a track block (a 'Track' "
                 "row and 'Label :', or the track's name, then a header 'x y t' or 'T X Y')"
             )
-        cells = cells[: max(k for k, c in enumerate(cells) if c) + 1]
-        if len(cells) != 3 or not all(cells):
-            raise TrialFormatError(f"{source}: line {line}: expected 3 cells (time, x, y), got "
-                                   f"{cells}")  # fmt: skip
-        it, ix, iy = current["cols"]
-        where = f"line {line}"
-        if time_unit == "frames":
-            t = number(cells[it], source=source, where=where)
-        else:
-            t = _timecode(cells[it], source=source, where=where)
-            t = t / 1000.0 if time_unit == "ms" else t
-        x = number(cells[ix], source=source, where=where)
-        y = number(cells[iy], source=source, where=where)
-        current["rows"].append((line, t, x, y))
+        _data_row(current, line, row, time_unit, source)
     for k, b in enumerate(blocks):
         if b["name"] is None or not b["name"].strip():
             b["name"] = f"track {k + 1}"
@@ -253,13 +326,53 @@ def read_kinovea_xml(path, *, time_unit: str | None = None, fps: float | None = 
 
 
 def _looks_numeric(text: str) -> bool:
-    return bool(re.fullmatch(r"[-+]?[\d.,:eE+-]+", text.strip()))
+    return bool(_NUMERIC.fullmatch(text.strip()))
+
+
+def _data_row(current, line, row, time_unit, source) -> None:
+    """Append (line, time, x, y) of a track's data row (cells in columns 1-3) to its block."""
+    if [col for col, _ in row] != [0, 1, 2]:
+        got = ", ".join(f"column {col + 1}: {limits.quote(text, 40)}" for col, text in row[:6])
+        raise TrialFormatError(f"{source}: line {line}: expected 3 cells (time, x, y) in "
+                               f"columns 1-3, got {got}")  # fmt: skip
+    cells = [text for _, text in row]
+    it, ix, iy = current["cols"]
+    where = f"line {line}"
+    if time_unit == "frames":
+        t = number(cells[it], source=source, where=where)
+    else:
+        t = _timecode(cells[it], source=source, where=where)
+        t = t / 1000.0 if time_unit == "ms" else t
+    x = _value(cells[ix], source=source, where=where)
+    y = _value(cells[iy], source=source, where=where)
+    current["rows"].append((line, t, x, y))
+
+
+def _value(text: str, *, source: str, where: str) -> float:
+    """:func:`~vaultlib.importers.formats.number` of a cell, a plain decimal number at once."""
+    if _NUMBER.fullmatch(text):
+        value = float(text)
+        if math.isfinite(value):
+            return value
+    return number(text, source=source, where=where)
 
 
 def _placed(blocks, fps, time_unit, units, source, notes) -> Tracks:
+    if time_unit != "frames":
+        fps = checks.check_positive_number(fps, source=source, key="fps", unit="frames/s")
     starts, tracks = [], []
     for b in blocks:
         t = np.array([r[1] for r in b["rows"]])
+        scaled = t if time_unit == "frames" else t * fps
+        big = np.flatnonzero(~(np.abs(scaled) <= limits.MAX_FRAME_NUMBER))
+        if big.size:
+            k = int(big[0])
+            raise TrialFormatError(
+                f"{source}: track {b['name']!r}, line {b['rows'][k][0]}: time {t[k]:g} is frame "
+                f"{scaled[k]:g}{'' if time_unit == 'frames' else f' at {fps:g} frames/s'}, "
+                f"beyond +-{limits.MAX_FRAME_NUMBER:g}, the largest frame number read; the "
+                "timecode is corrupt, or its unit is wrong (time_unit=, --time-unit)"
+            )
         if time_unit == "frames":
             start = int(round(t[0]))
             off = np.flatnonzero(t != start + np.arange(len(t)))
@@ -280,6 +393,7 @@ def _placed(blocks, fps, time_unit, units, source, notes) -> Tracks:
             )
         starts.append(start)
         tracks.append(np.array([[r[2], r[3]] for r in b["rows"]]))
+    _check_overlap(blocks, starts, tracks, source)  # the span, before the grid is allocated
     firsts = {b["rows"][0][1] for b in blocks}
     if time_unit != "frames" and fps > 100 and len(firsts) > 1:
         raise TrialFormatError(

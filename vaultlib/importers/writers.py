@@ -6,7 +6,8 @@
 * :func:`write_csv`: one row a frame, ``frame, time_s, wrist_x_m, wrist_y_m, ...`` (a
   spreadsheet's layout).
 * :func:`write_mot`: the generalized coordinates x1..x7 as an OpenSim motion (``.mot``,
-  ``inDegrees=yes``): x1, x2 (the wrist) in metres, the angles x3..x7 in degrees.
+  ``inDegrees=yes``): x1, x2 (the wrist) in metres, the angles x3..x7 in degrees, unwrapped
+  along time (no jump of 360 degrees where an angle crosses +-180).
 
 Each writes a new file and refuses to overwrite one.
 """
@@ -40,11 +41,12 @@ def write_trc(trial: Trial, path) -> Path:
     n, p = trial.n_frames, len(JOINT_NAMES)
     mm = np.zeros((n, p, 3))
     mm[..., :2] = trial.joints * 1000.0
+    rate = repr(float(trial.fps))  # every digit: the reader takes DataRate as the frame rate
     lines = [
         f"PathFileType\t4\t(X/Y/Z)\t{path.name}",
         "DataRate\tCameraRate\tNumFrames\tNumMarkers\tUnits\tOrigDataRate\tOrigDataStartFrame"
         "\tOrigNumFrames",
-        f"{trial.fps:.6g}\t{trial.fps:.6g}\t{n}\t{p}\tmm\t{trial.fps:.6g}\t{trial.frames[0]}\t{n}",
+        f"{rate}\t{rate}\t{n}\t{p}\tmm\t{rate}\t{trial.frames[0]}\t{n}",
         "Frame#\tTime\t" + "\t".join(f"{m}\t\t" for m in JOINT_NAMES).rstrip("\t"),
         "\t\t" + "\t".join(f"X{k + 1}\tY{k + 1}\tZ{k + 1}" for k in range(p)),
         "",
@@ -73,6 +75,12 @@ def write_mot(trial: Trial, path) -> Path:
     """x1..x7 as an OpenSim ``.mot``: x1, x2 in m, x3..x7 in degrees; returns the path."""
     path = _new(path)
     q = kinematics.joints_to_q(trial.joints)
+    # unwrapped along time, column by column, so that a relative angle crossing +-180 degrees
+    # goes on (181, 182...) instead of jumping by 360 degrees between two rows
+    # (over the rows where it is known: a NaN would spread to every later row)
+    for k in range(2, q.shape[1]):
+        known = np.isfinite(q[:, k])
+        q[known, k] = np.unwrap(q[known, k])
     q[:, 2:] = np.degrees(q[:, 2:])
     cols = ["time"] + [f"x{k}" for k in range(1, 8)]
     lines = [path.name, "version=1", f"nRows={trial.n_frames}", f"nColumns={len(cols)}",
