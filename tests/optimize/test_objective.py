@@ -1,6 +1,8 @@
 """Tests of vaultlib.optimize.objective, vaultlib.optimize.penalties, vaultlib.optimize.implicit
 and vaultlib.optimize.performance (the chain's closed forms: tests/optimize/test_chain.py)."""
 
+import dataclasses
+
 import numpy as np
 import pytest
 
@@ -216,3 +218,26 @@ def test_the_match_of_table_iv7_does_not_depend_on_blas_threads():
     with threadpool_limits(limits=2, user_api="blas"):
         two = match_table_iv7("physical").x
     assert np.array_equal(two, match_table_iv7("physical").x)
+
+
+def test_penalty_weights_scale_each_penalty_in_both_paths(start):
+    # a weight multiplies its penalty alone; the smooth search's excesses, squared and summed,
+    # give the weighted penalties back (it minimises those); the reward does not move
+    rng = np.random.default_rng(1)
+    box = implicit.ProblemBounds.thesis().box()
+    pop = np.vstack([start, rng.uniform(box[:, 0], box[:, 1], (10, 43))])
+    base = ob.PushoffInputs.thesis()
+    assert base.weights == (1.0, 1.0, 1.0, 1.0)
+    w = (2.0, 0.5, 4.0, 0.25)
+    weighted = dataclasses.replace(base, weights=w)
+    plain, heavy = (ob.evaluate(pop, i, formulation="physical") for i in (base, weighted))
+    for k, name in enumerate(("p_vv", "p_vh", "p_dst", "p_am")):
+        np.testing.assert_allclose(getattr(heavy, name), w[k] * getattr(plain, name), rtol=1e-12)
+    np.testing.assert_allclose(heavy.j1 + heavy.j2, plain.j1 + plain.j2, rtol=1e-12)
+    squares = np.sum(np.maximum(ob.band_excess(heavy, weighted), 0.0) ** 2, axis=1)
+    np.testing.assert_allclose(squares, heavy.penalties, rtol=1e-12)
+    one = ob.evaluate(pop[3], weighted, formulation="physical")  # the single-point path
+    assert one.penalties == pytest.approx(heavy.penalties[3], rel=1e-12)
+    for bad in ((1.0, 1.0, 1.0), (1.0, 0.0, 1.0, 1.0), (1.0, np.nan, 1.0, 1.0)):
+        with pytest.raises(ValueError, match="weights"):
+            dataclasses.replace(base, weights=bad)

@@ -62,6 +62,11 @@ class PushoffInputs:
         CM height at landing (m), h of eq 23.
     r : float
         Horizontal distance from the take-off CM to the end of the horse (m), eq 24.
+    weights : tuple of 4 floats
+        Multipliers of the four penalties of eqs 28-32, in the order of :data:`BANDS` (V_v,
+        V_h, distance, AM); 1 each in the thesis, whose eq 34 adds them unweighted, each in
+        its own unit squared ((m/s)^2, (m/s)^2, m^2, (kg m^2/s)^2). Other weights test how
+        much the optimum rests on that choice.
     """
 
     am_pt: float
@@ -72,6 +77,13 @@ class PushoffInputs:
     b: float
     landing_cm_height: float
     r: float
+    weights: tuple[float, float, float, float] = (1.0, 1.0, 1.0, 1.0)
+
+    def __post_init__(self):
+        w = tuple(float(v) for v in self.weights)
+        if len(w) != 4 or not all(np.isfinite(v) and v > 0 for v in w):
+            raise ValueError(f"weights: need 4 positive finite penalty weights, got {w!r}")
+        object.__setattr__(self, "weights", w)
 
     @classmethod
     def thesis(cls, *, r: float | None = None) -> PushoffInputs:
@@ -233,11 +245,12 @@ def evaluate(
     height = pen.postflight_height(ycm, vv)
     distance = pen.postflight_distance(vh, vv, h)
     vylb, vyub = pen.vertical_velocity_bounds(ycm)
+    w_vv, w_vh, w_dst, w_am = inputs.weights
     p = {
-        "p_vv": pen.band_penalty(vv, vylb, vyub),
-        "p_vh": pen.band_penalty(vh, *pen.VH_RANGE),
-        "p_dst": pen.band_penalty(distance, *pen.DST_RANGE),
-        "p_am": pen.band_penalty(am, inputs.am_l, inputs.am_u),
+        "p_vv": w_vv * pen.band_penalty(vv, vylb, vyub),
+        "p_vh": w_vh * pen.band_penalty(vh, *pen.VH_RANGE),
+        "p_dst": w_dst * pen.band_penalty(distance, *pen.DST_RANGE),
+        "p_am": w_am * pen.band_penalty(am, inputs.am_l, inputs.am_u),
     }
     penalties = sum(p.values())
     j1, j2 = pen.height_term(height, inputs.b), pen.distance_term(distance, inputs.r)
@@ -268,7 +281,8 @@ def band_excess(terms: Terms, inputs: PushoffInputs | None = None) -> np.ndarray
     """How far each penalized quantity lies outside its band, (m, 8) or (8,) (its units).
 
     Columns: for each of :data:`BANDS` (V_v, V_h in m/s; D in m; AM in kg m^2/s), first
-    ``low - value``, then ``value - high``: positive outside the band on that side. Wherever
+    ``low - value``, then ``value - high``: positive outside the band on that side, times the
+    square root of the band's weight (``inputs.weights``, 1 in the thesis). Wherever
     ``low <= high`` (for V_v: VYLB <= VYUB, a take-off CM between 2.157 and 2.754 m) each
     penalty of eqs 28-32 is the sum of the squares of its two columns' positive parts, so
     eq 34 = -(J1 + J2) + sum(max(0, excess)^2) (the smooth reformulation of
@@ -279,6 +293,7 @@ def band_excess(terms: Terms, inputs: PushoffInputs | None = None) -> np.ndarray
     highs = (terms.vyub, pen.VH_RANGE[1], pen.DST_RANGE[1], inputs.am_u)
     values = (terms.vv, terms.vh, terms.distance, terms.am)
     cols = []
-    for v, lo, hi in zip(values, lows, highs, strict=True):
-        cols += [lo - v, v - hi]
+    for v, lo, hi, w in zip(values, lows, highs, inputs.weights, strict=True):
+        root = np.sqrt(w)  # weight w on the square: the excess scaled by sqrt(w)
+        cols += [root * (lo - v), root * (v - hi)]
     return np.stack(np.broadcast_arrays(*cols), axis=-1)

@@ -87,7 +87,7 @@ def point_terms(ycm: float, vh: float, vv: float, am: float, h: float, inputs) -
         Take-off CM height (m), velocities (m/s), angular momentum (kg m^2/s) and the fall
         to the landing CM height (m).
     inputs : PushoffInputs
-        b, r (m) and the angular momentum band (kg m^2/s).
+        b, r (m), the angular momentum band (kg m^2/s) and the penalties' weights.
 
     Returns
     -------
@@ -100,11 +100,12 @@ def point_terms(ycm: float, vh: float, vv: float, am: float, h: float, inputs) -
     distance = vh * tpsf
     vylb = max(VV_RANGE[0], math.sqrt(2 * G * max(0.0, CM_PEAK_RANGE[0] - ycm)))
     vyub = min(VV_RANGE[1], math.sqrt(2 * G * max(0.0, CM_PEAK_RANGE[1] - ycm)))
+    w_vv, w_vh, w_dst, w_am = inputs.weights  # 1 each in the thesis
     p = {
-        "p_vv": _band(vv, vylb, vyub),
-        "p_vh": _band(vh, *VH_RANGE),
-        "p_dst": _band(distance, *DST_RANGE),
-        "p_am": _band(am, inputs.am_l, inputs.am_u),
+        "p_vv": w_vv * _band(vv, vylb, vyub),
+        "p_vh": w_vh * _band(vh, *VH_RANGE),
+        "p_dst": w_dst * _band(distance, *DST_RANGE),
+        "p_am": w_am * _band(am, inputs.am_l, inputs.am_u),
     }
     penalties = p["p_vv"] + p["p_vh"] + p["p_dst"] + p["p_am"]
     j1 = height - (HIP_HEIGHT_REQUIRED + inputs.b)
