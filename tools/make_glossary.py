@@ -36,12 +36,28 @@ The eighteen performance variables of the thesis's Table III.1 (defined on its F
 which every chapter uses by their abbreviations. For each: what it means in plain words, its
 unit, its sign convention, the thesis's own definition (quoted from Table III.1) and the
 chapters that compute it. The coordinates follow {doc}`../notebooks/00_body_model`: $x$
-horizontal in the direction of the run, $y$ up.
+horizontal in the direction of the run, $y$ up. Three words of the optimization come first.
 
 <!-- Written by tools/make_glossary.py from data/thesis/table_III_1.csv and
 book/glossary.csv: edit those, then run `python tools/make_glossary.py`. -->
 
 ```{glossary}
+binds
+  A bound *binds* at the optimum when the optimum lies on it: moving the bound would move the
+  optimum. A bound that does not bind could be changed a little without changing the result.
+  Used in {doc}`../notebooks/04_optimization`.
+
+penalty band
+  The range inside which a penalized quantity of eq 34 costs nothing (the vertical and
+  horizontal take-off speeds, the flight distance, the angular momentum); outside it the
+  penalty grows as the square of the excess. Inside its band the optimum is flat along that
+  quantity. Used in {doc}`../notebooks/04_optimization`.
+
+multiplier
+  The Lagrange multiplier of a binding bound: how much the objective $J$ would improve per unit
+  of that bound relaxed. The book checks each by relaxing the bound and optimizing again. Used
+  in {doc}`../notebooks/04_optimization`.
+
 CM
   The body's centre of mass: the point whose flight the judges' height and distance follow.
 """
