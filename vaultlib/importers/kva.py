@@ -21,11 +21,14 @@ is copied here. What is read:
   some 0.8.16 files count the timestamps of a track from its ``TimePosition`` (the first point
   at 0): they are shifted, as Kinovea does, and a note says so.
 
-A 2.1 file gives pixels only; its calibration (``Calibration/CalibrationLine`` or
-``CalibrationPlane``, a homography, possibly with lens distortion) is not applied here: such a
-file is refused, and Kinovea's own CSV export, which applies it, is read instead. Key images,
-drawings and stopwatches are skipped and listed in :attr:`Tracks.notes`. Parsing goes through
-:mod:`defusedxml`: entity declarations and external references are refused.
+A file of Kinovea 0.9 and later gives pixels only, and its ``<Calibration>`` (written in every
+file, in ``Pixels`` when uncalibrated): a calibration by line or by perspective plane in a
+length unit is applied as Kinovea applies it (:mod:`~vaultlib.importers.kva_calibration`), and
+the points come out in metres, y up, from Kinovea's origin; an uncalibrated file gives image
+pixels, y down. A calibration that cannot be applied (lens distortion, a tracked calibration
+object or coordinate system, a unit with no length such as Percentage) is refused, naming what
+to do. Key images, drawings and stopwatches are skipped and listed in :attr:`Tracks.notes`.
+Parsing goes through :mod:`defusedxml`: entity declarations and external references are refused.
 """
 
 from __future__ import annotations
@@ -39,6 +42,7 @@ from vaultlib.film import limits
 from vaultlib.film.checks import TrialFormatError
 from vaultlib.importers.formats import Tracks, number
 from vaultlib.importers.kinovea import _timecode
+from vaultlib.importers.kva_calibration import read_calibration
 from vaultlib.importers.unit_names import canonical_units
 
 __all__ = ["read_kva", "is_kva"]
@@ -142,9 +146,10 @@ def read_kva(path, *, fps: float | None = None) -> Tracks:
     Returns
     -------
     Tracks
-        One point a track, ``xy`` of shape (n frames, p tracks, 2) in the file's units (NaN
-        where a track has no point), ``frames`` counted from Kinovea's time origin, ``time`` =
-        frames / fps (s), and ``notes`` listing what was skipped.
+        One point a track, ``xy`` of shape (n frames, p tracks, 2) in the file's units, or in
+        metres when Kinovea's calibration was applied (NaN where a track has no point),
+        ``frames`` counted from Kinovea's time origin, ``time`` = frames / fps (s), and ``notes``
+        listing what was skipped and the calibration applied.
     """
     root, source = _parse(path)
     version = (root.findtext("FormatVersion") or "").strip()
@@ -172,14 +177,7 @@ def read_kva(path, *, fps: float | None = None) -> Tracks:
     if len(calibrated) > 1:
         raise TrialFormatError(f"{source}: some tracks give calibrated coordinates "
                                "(UserXInvariant) and others not; save the .kva again")  # fmt: skip
-    kinds = [e.tag for e in root.findall("Calibration/*") if e.tag.startswith("Calibration")]
-    if calibrated == {False} and kinds:
-        kind = kinds[0]
-        raise TrialFormatError(
-            f"{source}: this .kva is calibrated (<Calibration> holds <{kind}>) but its points "
-            "are in pixels; the calibration (a line or a perspective plane, lens distortion) "
-            "is Kinovea's to apply: export the trajectories to CSV from Kinovea and import that"
-        )
+    calibration = read_calibration(root, source) if calibrated == {False} else None
     units = {r["units"] for r in read}
     if len(units) > 1:
         raise TrialFormatError(f"{source}: tracks in different units {sorted(units)}")
@@ -198,6 +196,9 @@ def read_kva(path, *, fps: float | None = None) -> Tracks:
     for p, r in enumerate(read):
         xy[r["frames"] - first, p] = r["xy"]
     y_down = not calibrated.pop()
+    if calibration is not None:
+        xy, unit, y_down = calibration.to_metres(xy), "m", False
+        notes.append(calibration.describe())
     return Tracks(tuple(names), xy, frames, frames / fps, unit, y_down, "kinovea-kva", source,
                   notes=tuple(notes))  # fmt: skip
 
