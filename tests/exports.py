@@ -23,19 +23,29 @@ def write_kinovea(path, t, xy, names, *, sep=",", decimal=",", obj="Gymnaste"):
     return path
 
 
+def trc_header(name, names, *, rate: str, frames, markers=None, units="mm", first_frame=1):
+    """The five header lines of an OpenSim TRC file and the blank line after them.
+
+    ``rate`` is written as given (a string); ``frames`` and ``markers`` (default the names)
+    are the counts the header declares, whatever the rows hold."""
+    markers = len(names) if markers is None else markers
+    return [
+        f"PathFileType\t4\t(X/Y/Z)\t{name}",
+        "DataRate\tCameraRate\tNumFrames\tNumMarkers\tUnits\tOrigDataRate\tOrigDataStartFrame"
+        "\tOrigNumFrames",
+        f"{rate}\t{rate}\t{frames}\t{markers}\t{units}\t{rate}\t{first_frame}\t{frames}",
+        "Frame#\tTime\t" + "\t".join(f"{m}\t\t" for m in names),
+        "\t\t" + "\t".join(f"X{k + 1}\tY{k + 1}\tZ{k + 1}" for k in range(len(names))),
+        "",
+    ]
+
+
 def write_trc(path, t, xyz, names, *, units="mm", first_frame=1, missing=()):
     """An OpenSim TRC file (tabs, 5 header lines); ``missing``: (row, marker) left empty."""
     n, p = len(t), len(names)
     rate = 1.0 / float(np.median(np.diff(t)))
-    lines = [
-        f"PathFileType\t4\t(X/Y/Z)\t{path.name}",
-        "DataRate\tCameraRate\tNumFrames\tNumMarkers\tUnits\tOrigDataRate\tOrigDataStartFrame"
-        "\tOrigNumFrames",
-        f"{rate:.2f}\t{rate:.2f}\t{n}\t{p}\t{units}\t{rate:.2f}\t{first_frame}\t{n}",
-        "Frame#\tTime\t" + "\t".join(f"{m}\t\t" for m in names),
-        "\t\t" + "\t".join(f"X{k + 1}\tY{k + 1}\tZ{k + 1}" for k in range(p)),
-        "",
-    ]
+    lines = trc_header(path.name, names, rate=f"{rate:.2f}", frames=n, units=units,
+                       first_frame=first_frame)  # fmt: skip
     for r in range(n):
         cells = [str(first_frame + r), f"{t[r]:.5f}"]
         for k in range(p):

@@ -7,7 +7,7 @@ Each bad case is a real file written here; a row limit is tested with the limit 
 
 import numpy as np
 import pytest
-from exports import kinovea_xml, timecode
+from exports import kinovea_xml, timecode, trc_header
 from signals import VAULT_BODY, vault_motion
 
 from vaultlib import film, importers, kinematics
@@ -26,15 +26,7 @@ def _trc(path, rows, *, markers=6, frames=None, rate="100", names=None):
     line, then ``rows`` (each a list of cells) from line 7."""
     names = names or [f"M{k}" for k in range(markers)]
     declared = len(rows) if frames is None else frames
-    lines = [
-        f"PathFileType\t4\t(X/Y/Z)\t{path.name}",
-        "DataRate\tCameraRate\tNumFrames\tNumMarkers\tUnits\tOrigDataRate\tOrigDataStartFrame"
-        "\tOrigNumFrames",
-        f"{rate}\t{rate}\t{declared}\t{markers}\tmm\t{rate}\t1\t{declared}",
-        "Frame#\tTime\t" + "\t".join(f"{m}\t\t" for m in names),
-        "\t\t" + "\t".join(f"X{k + 1}\tY{k + 1}\tZ{k + 1}" for k in range(len(names))),
-        "",
-    ]
+    lines = trc_header(path.name, names, rate=rate, frames=declared, markers=markers)
     lines += ["\t".join(str(c) for c in row) for row in rows]
     path.write_text("\n".join(lines) + "\n")
     return path
@@ -104,14 +96,6 @@ TRC_CASES = {  # name -> (file from tmp_path, message after the file's name)
         r"the time column's own rate is 100 frames/s",
     ),
 }
-
-
-@pytest.mark.parametrize("case", list(TRC_CASES))
-def test_a_bad_trc_is_refused_naming_file_and_line(tmp_path, case):
-    make, message = TRC_CASES[case]
-    path = make(tmp_path)
-    with pytest.raises(TrialFormatError, match=rf"{case}\.trc: {message}"):
-        read_trc(path, plane="XY")
 
 
 def test_missing_cells_trailing_tabs_and_a_bad_cell_among_plain_rows(tmp_path):
@@ -257,12 +241,21 @@ XML_CASES = {  # name -> (file from tmp_path, fps, message after the file's name
 }
 
 
-@pytest.mark.parametrize("case", list(XML_CASES))
-def test_a_bad_workbook_is_refused_naming_file_and_line(tmp_path, case):
-    make, message = XML_CASES[case]
+BAD_FILES = {  # one reader, its cases and its file suffix
+    "trc": (lambda p: read_trc(p, plane="XY"), TRC_CASES),
+    "xml": (lambda p: read_kinovea_xml(p, fps=25.0), XML_CASES),
+}
+
+
+@pytest.mark.parametrize(
+    ("kind", "case"), [(k, c) for k, (_, cases) in BAD_FILES.items() for c in cases]
+)
+def test_a_bad_file_is_refused_naming_file_and_line(tmp_path, kind, case):
+    read, cases = BAD_FILES[kind]
+    make, message = cases[case]
     path = make(tmp_path)
-    with pytest.raises(TrialFormatError, match=rf"{case}\.xml: {message}"):
-        read_kinovea_xml(path, fps=25.0)
+    with pytest.raises(TrialFormatError, match=rf"{case}\.{kind}: {message}"):
+        read(path)
 
 
 @pytest.mark.parametrize("fps", [0.0, -25.0, float("nan")])

@@ -19,7 +19,14 @@ from vaultlib.segments import JOINT_NAMES
 
 GRID_TOLERANCE = 0.25  # frames: how far a row's time * fps may lie from a whole frame number
 
-__all__ = ["GRID_TOLERANCE", "frame_numbers", "regular", "gap_report", "ranges"]
+__all__ = ["GRID_TOLERANCE", "beyond_frames", "frame_numbers", "regular", "gap_report", "ranges"]
+
+
+def beyond_frames(scaled) -> int | None:
+    """Index of the first frame number (times ``fps``) that is not finite or lies beyond
+    :data:`~vaultlib.film.limits.MAX_FRAME_NUMBER`, or None: the readers' bound before a grid."""
+    bad = np.flatnonzero(~(np.abs(np.asarray(scaled, dtype=float)) <= limits.MAX_FRAME_NUMBER))
+    return int(bad[0]) if bad.size else None
 
 
 def frame_numbers(tracks: Tracks, fps: float) -> np.ndarray:
@@ -32,9 +39,7 @@ def frame_numbers(tracks: Tracks, fps: float) -> np.ndarray:
     if tracks.frames is not None:
         return np.asarray(tracks.frames)
     scaled = np.asarray(tracks.time, dtype=float) * fps
-    bad = np.flatnonzero(~(np.abs(scaled) <= limits.MAX_FRAME_NUMBER))
-    if bad.size:
-        i = int(bad[0])
+    if (i := beyond_frames(scaled)) is not None:
         raise TrialFormatError(
             f"{tracks.source}: row {i + 1}: time {tracks.time[i]:g} s is frame {scaled[i]:g} at "
             f"fps = {fps:g}, beyond +-{limits.MAX_FRAME_NUMBER:g}: the time column is corrupt "

@@ -39,6 +39,7 @@ import numpy as np
 from vaultlib.film import checks, limits
 from vaultlib.film.checks import TrialFormatError
 from vaultlib.importers.formats import _NUMBER, Tracks, number
+from vaultlib.importers.grid import beyond_frames
 from vaultlib.importers.kinovea import _check_overlap, _timecode
 from vaultlib.importers.unit_names import canonical_units
 
@@ -364,9 +365,7 @@ def _placed(blocks, fps, time_unit, units, source, notes) -> Tracks:
     for b in blocks:
         t = np.array([r[1] for r in b["rows"]])
         scaled = t if time_unit == "frames" else t * fps
-        big = np.flatnonzero(~(np.abs(scaled) <= limits.MAX_FRAME_NUMBER))
-        if big.size:
-            k = int(big[0])
+        if (k := beyond_frames(scaled)) is not None:
             raise TrialFormatError(
                 f"{source}: track {b['name']!r}, line {b['rows'][k][0]}: time {t[k]:g} is frame "
                 f"{scaled[k]:g}{'' if time_unit == 'frames' else f' at {fps:g} frames/s'}, "
