@@ -261,7 +261,16 @@ class WriterLock:
                 raise self._busy() from None
             return self
         while True:
-            fd = os.open(self.path, os.O_WRONLY | os.O_CREAT, 0o644)
+            try:  # O_NOFOLLOW: a link planted at the lock is refused, never followed out
+                fd = os.open(self.path, os.O_WRONLY | os.O_CREAT | os.O_NOFOLLOW, 0o644)
+            except OSError as err:
+                if err.errno != errno.ELOOP:
+                    raise
+                raise OSError(
+                    errno.ELOOP,
+                    f"{self.path}: the writer's lock file is a symbolic link; nothing was "
+                    "written: remove the link and try again",
+                ) from None
             try:
                 fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
             except BlockingIOError:

@@ -301,6 +301,17 @@ def save_trial(
             "joints are in the book's axes (x forward): 'direction' describes files only; "
             "remove it"
         )
+    for k in EVENT_NAMES:  # an event row outside the frames is the trial's error, not an index's
+        row = trial.events.get(k) if isinstance(trial.events, dict) else None
+        if (
+            isinstance(row, bool)
+            or not isinstance(row, int | np.integer)
+            or not (0 <= row < len(trial.frames))
+        ):
+            raise TrialFormatError(
+                f"{source}: event {k!r} is row {row!r}, not a row of its {len(trial.frames)} "
+                "frames (0-based row indices): fix the trial's events"
+            )
     meta.update(
         format=FORMAT,
         name=trial.name,

@@ -115,6 +115,12 @@ def read_deeplabcut(path, *, likelihood: float = DLC_PCUTOFF) -> Tracks:
     if not data:
         raise TrialFormatError(f"{source}: header rows and no data rows")
     limits.check_row_count(len(data), source=source)
+    short = next((r for r, row in enumerate(data) if len(row) != len(coords)), None)
+    if short is not None:  # before the index cells are read: a cut row has none of them
+        raise TrialFormatError(
+            f"{source}: data row {short + n_head + 1} has {len(data[short])} cells, not "
+            f"{len(coords)}"
+        )
     frames = _dlc_frames([r[:n_index][1:] if n_index > 1 else r[:1] for r in data],
                          source=source, first_line=n_head + 1)  # fmt: skip
     xy = np.empty((len(data), len(names), 2))
@@ -122,10 +128,6 @@ def read_deeplabcut(path, *, likelihood: float = DLC_PCUTOFF) -> Tracks:
     keys = ("x", "y") if labelled else ("x", "y", "likelihood")
     for r, row in enumerate(data):
         line = r + n_head + 1
-        if len(row) != len(coords):
-            raise TrialFormatError(
-                f"{source}: data row {line} has {len(row)} cells, not {len(coords)}"
-            )
         for p, name in enumerate(names):
             c = cols[name]
             values = [number(row[c[k]], source=source, where=f"row {line}, {name} {k}")

@@ -216,6 +216,11 @@ def worksheet_rows(path) -> tuple[list[tuple[int, list[tuple[int, str]]]], str]:
             f"{source}: line {err.lineno}: not well-formed XML "
             f"({xml.parsers.expat.ErrorString(err.code)})"
         ) from None
+    except LookupError as err:  # an encoding the XML declaration names and Python lacks
+        raise TrialFormatError(
+            f"{source}: line 1: the XML declaration names an unknown encoding ({err}); "
+            "Kinovea writes UTF-8: export the workbook again"
+        ) from None
     except TrialFormatError as err:
         raise TrialFormatError(f"{source}: {err}") from None
     if handler.sheets == 0:
