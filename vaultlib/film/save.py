@@ -279,7 +279,7 @@ def save_trial(
     >>> from vaultlib.kinematics import q_to_joints
     >>> from vaultlib.segments import THESIS_LENGTHS, thesis_body
     >>> t = np.arange(30) / 100.0
-    >>> q = np.column_stack([2.0 + 4 * t, 1.4 + 2 * t - 4.905 * t**2, np.full(30, 1.6),
+    >>> q = np.column_stack([2.0 + 4 * t, 1.25 + 2 * t - 4.905 * t**2, np.full(30, 1.6),
     ...                      np.full((30, 4), 0.2)])
     >>> meta = {"subject_mass_kg": 68.92, "segment_lengths_m": THESIS_LENGTHS.tolist(),
     ...         "horse": {"height_m": 1.35, "end_x_m": 2.5}}
