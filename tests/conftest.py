@@ -1,9 +1,12 @@
 """Shared pytest configuration: the markers the tests use, one BLAS thread per test process,
 and a per-version store (``VAULTBOOK_CACHE``) of the session's own, never the user's."""
 
+import shutil
+
 import pytest
 from threadpoolctl import threadpool_limits
 
+from vaultlib import film
 from vaultlib.optimize.shared import CACHE_ENV
 
 # Each pytest-xdist worker is one process per core already: OpenBLAS's own threads on top only
@@ -32,3 +35,13 @@ def _session_store(tmp_path_factory, monkeypatch):
     root = tmp_path_factory.getbasetemp()
     root = root.parent if root.name.startswith("popen-gw") else root
     monkeypatch.setenv(CACHE_ENV, str(root / "vaultbook-store"))
+
+
+@pytest.fixture
+def trials(tmp_path):
+    """A trial directory holding a copy of the shipped trial1 (modules may define their own)."""
+    directory = tmp_path / "trials"
+    directory.mkdir()
+    for ext in (".csv", ".json"):
+        shutil.copy(film.data_dir() / f"trial1{ext}", directory / f"trial1{ext}")
+    return directory

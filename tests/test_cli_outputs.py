@@ -10,23 +10,12 @@ from __future__ import annotations
 import errno
 import json
 import os
-import shutil
 
 import pytest
 
 from vaultlib import cli, film, squad
 
 DATA = film.data_dir()
-
-
-@pytest.fixture
-def trials(tmp_path):
-    """A trial directory holding a copy of trial1."""
-    directory = tmp_path / "trials"
-    directory.mkdir()
-    for ext in (".csv", ".json"):
-        shutil.copy(DATA / f"trial1{ext}", directory / f"trial1{ext}")
-    return directory
 
 
 def snapshot(directory):

@@ -15,7 +15,6 @@ from __future__ import annotations
 import contextlib
 import io
 import os
-import shutil
 
 import pytest
 from trial_files import make_trial
@@ -34,16 +33,6 @@ def run_cli(*args) -> tuple[int, str]:
     with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
         code = cli.main([str(a) for a in args])
     return code, out.getvalue() + err.getvalue()
-
-
-@pytest.fixture
-def trials(tmp_path):
-    """A trial directory holding a copy of trial1."""
-    directory = tmp_path / "trials"
-    directory.mkdir()
-    for ext in (".csv", ".json"):
-        shutil.copy(DATA / f"trial1{ext}", directory / f"trial1{ext}")
-    return directory
 
 
 @pytest.mark.parametrize("to", writers.EXPORTS)
