@@ -119,13 +119,18 @@ def cues(optimum: pd.Series, film: pd.Series, spread: pd.Series, *,
     """
     rows = {}
     for c in CUES:
-        for name, s in (("optimum", optimum), ("film", film), ("spread", spread)):
+        given_series = (("optimum", optimum), ("film", film), ("spread", spread))
+        for name, s in given_series + ((("truth", truth),) if truth is not None else ()):
             if c.variable not in s.index or not np.isfinite(float(s[c.variable])):
                 raise ValueError(f"cues: {name} has no finite {c.variable}")
         sd = abs(c.scale) * float(spread[c.variable])
         if not sd > 0:
             raise ValueError(f"cues: the spread of {c.variable} must be positive, got {sd}")
         change = c.scale * (float(optimum[c.variable]) - float(film[c.variable]))
+        truth_cols = {} if truth is None else {
+            "change_truth": c.scale * (float(optimum[c.variable]) - float(truth[c.variable])),
+            "film_bias": c.scale * (float(film[c.variable]) - float(truth[c.variable])),
+        }  # fmt: skip
         flat_here = c.variable in flat
         given = not flat_here and decide.above(abs(change), EVIDENCE * sd,
                                                what=f"the cue on {c.variable}")  # fmt: skip
@@ -139,26 +144,17 @@ def cues(optimum: pd.Series, film: pd.Series, spread: pd.Series, *,
             text = (f"{c.action.format(dir=words)}: {amount} {words} than the film "
                     f"({spread_words}, the film's spread)")  # fmt: skip
             if truth is not None:
-                text += "; " + _against_truth(c, optimum, truth)
+                text += "; " + _against_truth(c, truth_cols["change_truth"])
         else:
             text = (f"No cue on {c.variable}: the optimum differs from the film by {amount}, "
                     f"within {EVIDENCE:g} times the film's spread ({spread_words})")  # fmt: skip
         rows[c.variable] = {"change": change, "spread": sd, "ratio": abs(change) / sd,
-                            "given": given, "unit": c.unit, "text": text}  # fmt: skip
-        if truth is not None:
-            true = float(truth[c.variable])
-            rows[c.variable] |= {
-                "change_truth": c.scale * (float(optimum[c.variable]) - true),
-                "film_bias": c.scale * (float(film[c.variable]) - true),
-            }
+                            "given": given, "unit": c.unit, "text": text} | truth_cols  # fmt: skip
     return pd.DataFrame.from_dict(rows, orient="index")
 
 
-def _against_truth(c: Cue, optimum: pd.Series, truth: pd.Series) -> str:
-    """The cue's change measured from the true motion instead of the film, in words."""
-    if c.variable not in truth.index or not np.isfinite(float(truth[c.variable])):
-        raise ValueError(f"cues: truth has no finite {c.variable}")
-    change = c.scale * (float(optimum[c.variable]) - float(truth[c.variable]))
+def _against_truth(c: Cue, change: float) -> str:
+    """The cue's change measured from the true motion (optimum - truth, quoted unit), in words."""
     sign = decide.sign(change, what=f"the change of {c.variable} from the truth",
                        atol=10.0 ** -(c.decimals + 3))  # fmt: skip
     return (
