@@ -59,7 +59,8 @@ def cases(good: bytes) -> dict:
     end_field = parameters(good)[("TRIAL", "ACTUAL_END_FIELD")][1]
     labels_name = parameters(good)[("POINT", "LABELS")][0]
     no_points = param(change(good, 2, struct.pack("<H", 0)), "POINT", "USED", b"\0\0")
-    five = param(change(good, 2, struct.pack("<H", 5)), "POINT", "USED", struct.pack("<H", 5))
+    seven = param(change(good, 2, struct.pack("<H", 7)), "POINT", "USED", struct.pack("<H", 7))
+    seven = change(change(seven, end_field, struct.pack("<HH", 30, 0)), 8, struct.pack("<H", 30))
     zero_rate = change(param(good, "POINT", "RATE", struct.pack("<f", 0.0)), 20, b"\0" * 4)
     return {
         "empty": (b"", r"the file is 0 bytes, shorter than the 512-byte C3D header"),
@@ -84,7 +85,10 @@ def cases(good: bytes) -> dict:
             change(good, labels_name, b"LABELX"),
             r"no POINT:LABELS parameter: the 6 points have no names",
         ),
-        "labels and used disagree": (five, r"POINT:LABELS has 6 labels, POINT:USED says 5"),
+        "labels and used disagree": (
+            seven,
+            r"POINT:LABELS name 6 points, POINT:USED says 7: 1 points have no label",
+        ),
         "no points, 4.29e9 frames": (
             change(no_points, end_field, b"\xff" * 4),
             r"no points \(POINT:USED = 0\)",
@@ -108,9 +112,12 @@ def cases(good: bytes) -> dict:
                 20,
                 struct.pack("<f", np.nan),
             ),
-            r"frame rate! nan",
+            r"POINT:RATE = nan is not a positive rate",
         ),
-        "labels of 5 dimensions": (change(good, labels_name + 9, b"\x05"), r"not a readable C3D"),
+        "labels of 5 dimensions": (
+            change(good, labels_name + 9, b"\x05"),
+            r"not a readable C3D file: its parameter section \(offset 512, \d+ blocks\) is not",
+        ),
         "not a C3D": (b"scorer,DLC\n" * 100, r"header byte 2 is 99, a C3D file's is 80"),
     }
 
@@ -133,6 +140,9 @@ def test_malformed_c3d_is_a_trial_format_error_naming_file_and_number(tmp_path, 
     text = str(err.value)
     assert text.startswith(f"{path}: "), text
     assert re.search(message, text), text
+    # vaultlib's own sentence, saying what to do: never the c3d package's words
+    assert not re.search(r"\w+Error|Exception|!| header != ", text), text
+    assert re.search(r"export the file again|is it the right file|cut the capture", text), text
 
 
 def test_every_case_is_listed(good):

@@ -62,7 +62,8 @@ def test_broken_files(tmp_path, pixels):
     path = write_dlc_h5(tmp_path / "b.h5", px, PARTS)
     df = pd.read_hdf(path)
     df.drop(columns=df.columns[2]).to_hdf(tmp_path / "nolk.h5", key="df_with_missing")
-    with pytest.raises(TrialFormatError, match=r"nolk\.h5: body part 'wrist' needs x, y and"):
+    # one likelihood column dropped: neither predictions nor labels (which have none at all)
+    with pytest.raises(TrialFormatError, match=r"nolk\.h5: some body parts have a likelihood and"):
         read_deeplabcut_h5(tmp_path / "nolk.h5")
     flat = df.copy()
     flat.columns = [f"c{k}" for k in range(flat.shape[1])]

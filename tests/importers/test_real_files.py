@@ -5,6 +5,8 @@ naming the line."""
 
 import csv
 import re
+import struct
+import warnings
 from pathlib import Path
 
 import numpy as np
@@ -16,6 +18,13 @@ from vaultlib.importers.import_trial import read_tracks
 REAL = Path(__file__).resolve().parents[1] / "data" / "real"
 TRC = sorted((REAL / "trc").glob("*.trc"))
 DLC = sorted((REAL / "deeplabcut").glob("*.csv"))
+C3D = sorted((REAL / "c3d").glob("*.c3d"))
+C3D_REFUSED = {  # real files that lack what a trial needs: the sentence names what
+    "c3dorg_sample16_basketball.c3d": r"no point was seen in any of its 34 frames: all 22 points",
+    "ezc3d_optotrak.c3d": r"the point data are truncated: frames 1-1149 .* need 992736 bytes "
+    r"from offset 3584, the file has 25056 there \(room for 29 frames\): it is cut",
+}
+C3D_READ = [p for p in C3D if p.name not in C3D_REFUSED]
 
 
 def trc_header(path: Path) -> dict:
@@ -26,8 +35,9 @@ def trc_header(path: Path) -> dict:
 
 def test_the_corpus_is_there_and_every_file_has_its_provenance():
     listed = (REAL / "PROVENANCE.md").read_text()
-    files = TRC + DLC
-    assert len(TRC) >= 2 and len(DLC) >= 2
+    files = TRC + DLC + C3D + sorted(REAL.glob("*/*.h5")) + sorted(REAL.glob("mot/*.mot"))
+    assert len(TRC) >= 2 and len(DLC) >= 2 and len(C3D_READ) >= 2
+    assert set(C3D_REFUSED) <= {p.name for p in C3D}
     for path in files:
         assert f"`{path.relative_to(REAL).as_posix()}`" in listed, f"{path.name}: no provenance"
 
@@ -59,6 +69,108 @@ def test_a_real_trc_with_a_dropped_frame_is_refused_at_its_line(tmp_path):
     words = rf"dropped\.trc: line {first + 11}: time 0\.183 s and frame 11 disagree with DataRate"
     with pytest.raises(TrialFormatError, match=words + r" = 60.*a frame is missing"):
         read_tracks(bad, plane="XY")
+
+
+def c3d_header(path: Path) -> dict:
+    """What a C3D file's own 512-byte header says, read with struct alone: points, first and
+    last frame, frame rate; the processor (byte 4 of the parameter section) sets the byte order
+    and, for DEC, the float layout (PDP-11 words swapped, exponent bias 2 higher than IEEE)."""
+    data = path.read_bytes()
+    processor = data[(data[0] - 1) * 512 + 3]
+    order = ">" if processor == 86 else "<"  # MIPS is big-endian; Intel and DEC little
+    points, _, first, last = struct.unpack(order + "4H", data[2:10])
+    raw = data[20:24]
+    if processor == 85:
+        rate = struct.unpack("<f", raw[2:4] + raw[0:2])[0] / 4
+    else:
+        rate = struct.unpack(order + "f", raw)[0]
+    (scale,) = struct.unpack("<f", data[12:16][2:4] + data[12:16][0:2]) if processor == 85 else \
+        struct.unpack(order + "f", data[12:16])  # fmt: skip
+    scale = scale / 4 if processor == 85 else scale
+    kind = {84: "Intel", 85: "DEC", 86: "MIPS"}[processor]
+    return {"points": points, "first": first, "last": last, "rate": rate, "scale": scale,
+            "processor": kind}  # fmt: skip
+
+
+@pytest.mark.parametrize("path", C3D_READ, ids=lambda p: p.name)
+def test_real_c3d_files_are_read_as_their_header_says(path):
+    head = c3d_header(path)
+    tracks = read_tracks(path, plane="XZ")
+    assert tracks.tool == "c3d" and tracks.y_down is False
+    assert len(tracks.names) == head["points"]  # POINT:LABELS may list more: the first USED
+    assert tracks.frames.tolist() == list(range(head["first"], head["last"] + 1))
+    assert tracks.rate == pytest.approx(head["rate"], rel=1e-6)
+    np.testing.assert_allclose(np.diff(tracks.time), 1 / head["rate"], rtol=1e-6)
+    assert tracks.units in ("mm", "m") and not np.isnan(tracks.xy).all()
+
+
+def test_real_c3d_points_equal_the_c3d_packages_frame_by_frame_read():
+    """vaultlib reads the point block in one piece; the c3d package frame by frame. (Its frame
+    reader stops at Kinetics Toolkit's file, on a SCALE parameter of no value: vaultlib does
+    not read analog data, so it reads the points of that file too.)"""
+    c3d = pytest.importorskip("c3d")
+    compared = 0
+    for path in C3D_READ:
+        tracks = read_tracks(path, plane="XZ")
+        with path.open("rb") as f, warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            try:
+                ref = np.stack([p for _, p, _ in c3d.Reader(f).read_frames()])
+            except AssertionError:
+                assert path.name.startswith("ktk_"), path.name
+                continue
+        compared += 1
+        seen = ref[..., 3] >= 0
+        assert (~np.isnan(tracks.xy).any(axis=-1) == seen).all(), path.name
+        np.testing.assert_allclose(tracks.xy[seen], ref[..., [0, 2]][seen], rtol=1e-6)
+    assert compared >= 3
+
+
+def test_one_capture_in_three_processors_reads_the_same():
+    """c3d.org's sample 2: one capture written for Intel (float), DEC (float) and SGI/MIPS
+    (16-bit integers times POINT:SCALE), read alike to the integers' resolution."""
+    kinds = ("pc_real", "dec_real", "sgi_int")
+    files = {k: REAL / "c3d" / f"c3dorg_sample02_{k}.c3d" for k in kinds}
+    heads = {k: c3d_header(p) for k, p in files.items()}
+    assert [h["processor"] for h in heads.values()] == ["Intel", "DEC", "MIPS"]
+    assert heads["sgi_int"]["scale"] > 0 and heads["pc_real"]["scale"] < 0  # int, float
+    read = {k: read_tracks(p, plane="XZ") for k, p in files.items()}
+    ref = read["pc_real"]
+    for t in read.values():
+        assert t.names == ref.names and t.units == "mm"
+        np.testing.assert_array_equal(np.isnan(t.xy), np.isnan(ref.xy))
+    np.testing.assert_array_equal(read["dec_real"].xy, ref.xy)
+    seen = ~np.isnan(ref.xy)
+    step = heads["sgi_int"]["scale"]
+    assert np.abs(read["sgi_int"].xy[seen] - ref.xy[seen]).max() <= step * (1 + 1e-6)
+
+
+@pytest.mark.parametrize("name", sorted(C3D_REFUSED))
+def test_real_c3d_files_without_what_a_trial_needs_are_refused_saying_what(name):
+    path = REAL / "c3d" / name
+    with pytest.raises(TrialFormatError) as err:
+        read_tracks(path, plane="XZ")
+    text = str(err.value)
+    assert text.startswith(f"{path}: ") and re.search(C3D_REFUSED[name], text), text
+    assert "export" in text and not re.search(r"\w+Error|!", text), text  # what to do
+
+
+def test_a_real_c3d_without_point_units_asks_for_them(tmp_path):
+    """A C3D file without POINT:UNITS (c3d.org's sample 16 has none) gives no unit: the
+    import then asks for units= instead of guessing mm."""
+    c3d = pytest.importorskip("c3d")
+    data = bytearray((REAL / "c3d" / "c3dorg_sample02_pc_real.c3d").read_bytes())
+    group = data.index(b"POINT")  # the group's record: name length, -id, name
+    gid = -struct.unpack("b", data[group - 1 : group])[0]
+    at = data.index(bytes([5, gid]) + b"UNITS") + 2  # POINT:UNITS, not ANALOG:UNITS
+    data[at : at + 5] = b"UNITX"
+    path = tmp_path / "no_units.c3d"
+    path.write_bytes(bytes(data))
+    with path.open("rb") as f, warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        assert c3d.Reader(f).get("POINT:UNITS") is None
+    tracks = read_tracks(path, plane="XZ")
+    assert tracks.units is None and len(tracks.names) == 36
 
 
 def dlc_header(path: Path):

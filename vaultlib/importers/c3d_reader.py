@@ -39,8 +39,9 @@ PROCESSORS = {84: "Intel", 85: "DEC", 86: "MIPS"}  # byte 4 of the parameter sec
 _AGAIN = "export the file again from the capture software"
 
 
-def _header(handle, size: int, source: str) -> tuple[int, int]:
-    """Check the header's magic, block pointers and processor; return (data start, processor).
+def _header(handle, size: int, source: str) -> tuple[int, int, int, int]:
+    """Check the header's magic, block pointers and processor; return (data start, processor,
+    parameter start, parameter blocks).
 
     Raises TrialFormatError for a file shorter than the header, a pointer outside the file or
     an unknown processor type, before the ``c3d`` package reads anything."""
@@ -89,7 +90,7 @@ def _header(handle, size: int, source: str) -> tuple[int, int]:
             f"{source}: the header's data pointer is block {data_block} (offset {data}), outside "
             f"the {size}-byte file (blocks 2-{size // BLOCK}); the file is cut or corrupt: {_AGAIN}"
         )
-    return data, processor
+    return data, processor, start, n_blocks
 
 
 def _package(source):
@@ -103,38 +104,56 @@ def _package(source):
     return c3d
 
 
-def _reader(c3d, handle, source):
+def _reader(c3d, handle, source, start: int, n_blocks: int):
+    """The ``c3d`` package's parse of the parameter section, without its header-versus-parameter
+    assertions: the parameters rule (as the C3D standard says) and are checked here."""
+
+    class Reader(c3d.Reader):
+        def _check_metadata(self):  # its asserts word their own refusals; _layout checks
+            pass
+
     handle.seek(0)
     try:
-        return c3d.Reader(handle)
-    except Exception as err:  # any failure of the parser on a malformed file is the file's
+        return Reader(handle)
+    except Exception:  # any failure of the parser on a malformed file is the file's
         raise TrialFormatError(
-            f"{source}: not a readable C3D file ({type(err).__name__}: {err}); {_AGAIN}"
+            f"{source}: not a readable C3D file: its parameter section (offset {start}, "
+            f"{n_blocks} blocks) is not a list of C3D groups and parameters; the file is "
+            f"corrupt: {_AGAIN}"
         ) from None
 
 
 def _labels(reader, used: int, source: str) -> list[str]:
-    """POINT:LABELS, checked to be a 2-D string parameter with one label a point."""
+    """The first ``used`` labels of POINT:LABELS (then LABELS2, LABELS3... past 255 points, as
+    the C3D standard has it), each parameter checked to be a 2-D string parameter. A file may
+    list more labels than it uses (c3d.org's sample 2: 75 labels, 36 points); fewer is refused."""
     param = reader.get("POINT:LABELS")
     if param is None:
         raise TrialFormatError(
             f"{source}: no POINT:LABELS parameter: the {used} points have no names; {_AGAIN} "
             "with its marker labels"
         )
-    dims = list(param.dimensions)
-    if len(dims) != 2 or param.bytes_per_element != -1 or len(param.bytes) != dims[0] * dims[1]:
+    labels, name, k = [], "LABELS", 1
+    while param is not None and len(labels) < used:
+        dims = list(param.dimensions)
+        if len(dims) != 2 or param.bytes_per_element != -1 or len(param.bytes) != dims[0] * dims[1]:
+            raise TrialFormatError(
+                f"{source}: POINT:{name} is not a list of labels (dimensions {dims}, "
+                f"{len(param.bytes)} bytes); {_AGAIN}"
+            )
+        width, count = dims
+        raw = param.bytes
+        labels += [_text(raw[i * width : (i + 1) * width]).strip() for i in range(count)]
+        k += 1
+        name = f"LABELS{k}"
+        param = reader.get(f"POINT:{name}")
+    if len(labels) < used:
+        listed = "POINT:LABELS" + (f" to POINT:LABELS{k - 1}" if k > 2 else "")
         raise TrialFormatError(
-            f"{source}: POINT:LABELS is not a list of labels (dimensions {dims}, "
-            f"{len(param.bytes)} bytes); {_AGAIN}"
+            f"{source}: {listed} name {len(labels)} points, POINT:USED says {used}: "
+            f"{used - len(labels)} points have no label; the parameters disagree: {_AGAIN}"
         )
-    width, count = dims
-    if count != used:
-        raise TrialFormatError(
-            f"{source}: POINT:LABELS has {count} labels, POINT:USED says {used} points; the "
-            f"parameters disagree: {_AGAIN}"
-        )
-    raw = param.bytes
-    return [_text(raw[k * width : (k + 1) * width]).strip() for k in range(count)]
+    return labels[:used]
 
 
 def _text(raw: bytes) -> str:
@@ -148,16 +167,29 @@ def _text(raw: bytes) -> str:
 def _layout(reader, data: int, size: int, source: str) -> tuple[int, int, int, bool]:
     """(first frame, frame count, values a frame, float data) from the parameters, checked:
     first <= last, count <= MAX_FRAMES, rate and scale finite, data inside the file."""
-    try:
-        first, last = int(reader.first_frame), int(reader.last_frame)
-        used, analog = int(reader.point_used), int(reader.analog_used)
-        rate, scale = float(reader.point_rate), float(reader.point_scale)
-        per_analog = float(reader.analog_rate) / rate if rate else 0.0
-    except Exception as err:  # a frame or rate parameter of the wrong size or type
-        raise TrialFormatError(
-            f"{source}: not a readable C3D file (frame range or rate: {type(err).__name__}: "
-            f"{err}); {_AGAIN}"
-        ) from None
+    fields = {
+        "first": ("the first frame (TRIAL:ACTUAL_START_FIELD, else the header)", "first_frame"),
+        "last": ("the last frame (TRIAL:ACTUAL_END_FIELD, POINT:FRAMES, else the header)",
+                 "last_frame"),
+        "used": ("POINT:USED", "point_used"),
+        "analog": ("ANALOG:USED", "analog_used"),
+        "rate": ("POINT:RATE", "point_rate"),
+        "scale": ("POINT:SCALE", "point_scale"),
+        "analog_rate": ("ANALOG:RATE", "analog_rate"),
+    }  # fmt: skip
+    got = {}
+    for key, (what, attr) in fields.items():
+        try:
+            got[key] = float(getattr(reader, attr))
+        except Exception:  # a frame or rate parameter of the wrong size or type
+            raise TrialFormatError(
+                f"{source}: not a readable C3D file: {what} is not a number (a parameter of "
+                f"the wrong type or size); {_AGAIN}"
+            ) from None
+    first, last = int(got["first"]), int(got["last"])
+    used, analog = int(got["used"]), int(got["analog"])
+    rate, scale = got["rate"], got["scale"]
+    per_analog = got["analog_rate"] / rate if rate else 0.0
     if not (math.isfinite(rate) and rate > 0):
         raise TrialFormatError(f"{source}: POINT:RATE = {rate!r} is not a positive rate; {_AGAIN}")
     if not (math.isfinite(scale) and scale != 0):
@@ -192,7 +224,8 @@ def _layout(reader, data: int, size: int, source: str) -> tuple[int, int, int, b
         raise TrialFormatError(
             f"{source}: the point data are truncated: frames {first}-{last} ({count} frames of "
             f"{values * word} bytes: {used} points, {analog} analog channels) need {need} bytes "
-            f"from offset {data}, the file has {size - data} there; {_AGAIN}"
+            f"from offset {data}, the file has {size - data} there (room for "
+            f"{(size - data) // (values * word)} frames): it is cut; {_AGAIN}"
         )
     return first, count, values, scale < 0
 
@@ -213,6 +246,23 @@ def _points(raw: bytes, count: int, values: int, used: int, *, is_float, process
     return xyz
 
 
+def _units(reader, source: str) -> str | None:
+    """POINT:UNITS in vaultlib's names; None when the file has none (``units=`` is then asked)."""
+    param = reader.get("POINT:UNITS")
+    if param is None:
+        return None
+    try:
+        unit = param.string_value.strip()
+    except Exception:  # a UNITS parameter that is no string
+        raise TrialFormatError(
+            f"{source}: POINT:UNITS is not a string (dimensions {list(param.dimensions)}); "
+            f"{_AGAIN}, or pass units= (command line: --units) after removing the parameter"
+        ) from None
+    if not unit:
+        return None
+    return canonical_units(unit, source=f"{source}: POINT:UNITS")
+
+
 def read_c3d(path, *, plane=None) -> Tracks:
     """A C3D file's points in the sagittal plane ``plane``, in the POINT group's units.
 
@@ -220,7 +270,8 @@ def read_c3d(path, *, plane=None) -> Tracks:
     -------
     Tracks
         Point labels, (forward, up) coordinates, frame numbers from the file's first frame,
-        times from ``POINT:RATE`` (s), the unit of ``POINT:UNITS``; y up.
+        times from ``POINT:RATE`` (s), the unit of ``POINT:UNITS`` (None when the file has no
+        POINT:UNITS: the import then asks for ``units=``); y up; ``rate`` is ``POINT:RATE``.
 
     Raises
     ------
@@ -247,28 +298,33 @@ def read_c3d(path, *, plane=None) -> Tracks:
         ) from None
     with handle, warnings.catch_warnings():
         warnings.filterwarnings("ignore", module=r"c3d(\.|$)")  # its checks are redone here
-        data, processor = _header(handle, size, source)
+        data, processor, start, n_blocks = _header(handle, size, source)
         c3d = _package(source)
-        reader = _reader(c3d, handle, source)
+        reader = _reader(c3d, handle, source, start, n_blocks)
         first, count, values, is_float = _layout(reader, data, size, source)
         used = int(reader.point_used)
         labels = _labels(reader, used, source)
-        units_param = reader.get("POINT:UNITS")
-        if units_param is None:
-            raise TrialFormatError(f"{source}: no POINT:UNITS parameter: the unit is not stated")
-        try:
-            unit = units_param.string_value.strip()
-        except Exception as err:  # a UNITS parameter that is no string
-            raise TrialFormatError(f"{source}: POINT:UNITS is not a string ({err})") from None
-        units = canonical_units(unit, source=f"{source}: POINT:UNITS")
+        units = _units(reader, source)
         handle.seek(data)
         raw = handle.read(count * values * (4 if is_float else 2))
     if len(set(labels)) != len(labels):
         dup = next(n for n in labels if labels.count(n) > 1)
-        raise TrialFormatError(f"{source}: two points are labelled {dup!r}")
+        where = [k + 1 for k, n in enumerate(labels) if n == dup]
+        raise TrialFormatError(
+            f"{source}: points {where[0]} and {where[1]} are both labelled {dup!r} "
+            "(POINT:LABELS); rename one in the capture software and export the file again"
+        )
     xyz = _points(raw, count, values, used, is_float=is_float, processor=processor,
                   scale=float(reader.point_scale), c3d=c3d)  # fmt: skip
+    if np.isnan(xyz).all():
+        raise TrialFormatError(
+            f"{source}: no point was seen in any of its {count} frames: all {used} points have, "
+            "in every frame, a negative residual (C3D's mark of a point the cameras did not "
+            "see) or no finite coordinates; the file holds no measured point: export the "
+            "reconstructed (labelled) trajectories again from the capture software"
+        )
     frames = np.arange(first, first + count, dtype=np.int64)
     xy = project(xyz, plane, source=source)
     rate = float(reader.point_rate)
-    return Tracks(tuple(labels), xy, frames, frames / rate, units, False, "c3d", source)
+    return Tracks(tuple(labels), xy, frames, frames / rate, units, False, "c3d", source,
+                  rate=rate)  # fmt: skip

@@ -53,6 +53,17 @@ def _dlc_frames(index: list[list[str]], *, source: str, first_line: int) -> np.n
     return np.array(frames, dtype=np.int64)
 
 
+def _frame_order(frames: np.ndarray) -> tuple[np.ndarray, tuple[int, int] | None]:
+    """The rows of labelled images in frame order, and the first two rows of one frame (or
+    None): DeepLabCut lists the extracted images in the order they were labelled."""
+    order = np.argsort(frames, kind="stable")
+    twice = np.flatnonzero(np.diff(frames[order]) == 0)
+    if not twice.size:
+        return order, None
+    a, b = sorted(int(k) for k in order[twice[0] : twice[0] + 2])
+    return order, (a, b)
+
+
 def read_deeplabcut(path, *, likelihood: float = DLC_PCUTOFF) -> Tracks:
     """DeepLabCut CSV, predicted or labelled.
 
@@ -138,10 +149,9 @@ def read_deeplabcut(path, *, likelihood: float = DLC_PCUTOFF) -> Tracks:
                 low.setdefault(name, []).append(int(frames[r]))
             xy[r, p] = x, y
     if labelled:  # a set of extracted images, in the order they were labelled: by frame
-        order = np.argsort(frames, kind="stable")
-        twice = np.flatnonzero(np.diff(frames[order]) == 0)
-        if twice.size:
-            a, b = sorted(order[twice[0] : twice[0] + 2])
+        order, twice = _frame_order(frames)
+        if twice is not None:
+            a, b = twice
             raise TrialFormatError(
                 f"{source}: rows {a + n_head + 1} and {b + n_head + 1} both label frame "
                 f"{frames[a]}; keep one"

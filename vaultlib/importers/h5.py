@@ -1,9 +1,14 @@
-"""DeepLabCut's default output: the ``.h5`` table of ``analyze_videos`` (pandas HDFStore).
+"""DeepLabCut's ``.h5`` tables (pandas HDFStore): ``analyze_videos``'s predictions and the
+labelled frames of a project (``labeled-data/<video>/CollectedData_<scorer>.h5``).
 
 The file holds one pandas DataFrame (key ``df_with_missing``) whose columns are a MultiIndex
 ``scorer / bodyparts / coords`` (single animal) or ``scorer / individuals / bodyparts /
-coords`` (multi-animal), ``coords`` being ``x``, ``y``, ``likelihood``; one row a frame, the
-index the frame number from 0. Coordinates are pixels, y down. Reading needs PyTables (the
+coords`` (multi-animal). Predictions: ``coords`` ``x``, ``y``, ``likelihood``, one row a frame,
+the index the frame number from 0. Labelled frames: ``coords`` ``x``, ``y`` only, one row an
+extracted image, the index its path ``labeled-data/<video>/img<frame>.png`` (one level, or three
+from DeepLabCut 2.2 on), as in the CSV beside it (:mod:`~vaultlib.importers.deeplabcut`): every
+label a certain point, an unlabelled body part a gap, the rows put in frame order. Coordinates
+are pixels, y down. Reading needs PyTables (the
 ``formats`` extra: ``pip install vaultlib[formats]``).
 
 The table's declared shape is read first, from the HDF5 metadata alone (a compressed file of a
@@ -21,6 +26,7 @@ import numpy as np
 
 from vaultlib.film import limits
 from vaultlib.film.checks import TrialFormatError
+from vaultlib.importers.deeplabcut import _dlc_frames, _frame_order
 from vaultlib.importers.formats import DLC_PCUTOFF, Tracks
 
 __all__ = ["read_deeplabcut_h5", "H5_SIGNATURE"]
@@ -124,7 +130,8 @@ def _check_declared(tables, node, path: Path, key: str) -> None:
 
 
 def read_deeplabcut_h5(path, *, likelihood: float = DLC_PCUTOFF, key: str | None = None) -> Tracks:
-    """DeepLabCut ``.h5``; points whose likelihood is below ``likelihood`` become gaps.
+    """DeepLabCut ``.h5``, predicted or labelled; predicted points whose likelihood is below
+    ``likelihood`` become gaps, labelled points are certain (an unlabelled one is a gap).
 
     Body parts are named ``bodypart`` (single animal) or ``individual/bodypart``
     (multi-animal with several individuals), as the CSV reader names them.
@@ -158,26 +165,58 @@ def read_deeplabcut_h5(path, *, likelihood: float = DLC_PCUTOFF, key: str | None
         if coord in cols[name]:
             raise TrialFormatError(f"{source}: body part {name!r} has two {coord!r} columns")
         cols[name][coord] = col
-    for name in names:
-        if set(cols[name]) != {"x", "y", "likelihood"}:
-            raise TrialFormatError(f"{source}: body part {name!r} needs x, y and likelihood, "
-                                   f"has {sorted(cols[name])}")  # fmt: skip
-    index = np.asarray(df.index)
-    if not np.issubdtype(index.dtype, np.integer):
-        raise TrialFormatError(f"{source}: the index must be frame numbers, got {index[:3]!r}")
-    frames = index.astype(np.int64)
+    kinds = {frozenset(cols[n]) for n in names}
+    if not kinds <= {frozenset({"x", "y", "likelihood"}), frozenset({"x", "y"})}:
+        bad = next(n for n in names if set(cols[n]) not in ({"x", "y", "likelihood"}, {"x", "y"}))
+        raise TrialFormatError(
+            f"{source}: body part {bad!r} has coords {sorted(cols[bad])}: DeepLabCut writes x, y "
+            "and likelihood (predictions) or x and y (labelled frames, CollectedData_*.h5)"
+        )
+    if len(kinds) > 1:
+        raise TrialFormatError(
+            f"{source}: some body parts have a likelihood and others not: predictions and "
+            "labels mixed in one table"
+        )
+    labelled = kinds == {frozenset({"x", "y"})}
+    frames = _frames(df.index, labelled, source)
     xy = np.empty((len(df), len(names), 2))
     low: dict[str, list[int]] = {}
     for p, name in enumerate(names):
+        keys = ("x", "y") if labelled else ("x", "y", "likelihood")
         try:
-            values = {k: df[cols[name][k]].to_numpy(dtype=float) for k in ("x", "y", "likelihood")}
-        except (ValueError, TypeError) as err:
+            values = {k: df[cols[name][k]].to_numpy(dtype=float) for k in keys}
+        except (ValueError, TypeError):
             raise TrialFormatError(
-                f"{source}: body part {name!r}: its x, y or likelihood are not numbers ({err})"
+                f"{source}: body part {name!r}: its {', '.join(keys)} are not all numbers; give "
+                "the table DeepLabCut wrote"
             ) from None
-        keep = values["likelihood"] >= likelihood
-        xy[:, p, 0] = np.where(keep, values["x"], np.nan)
+        keep = values["likelihood"] >= likelihood if not labelled else np.ones(len(df), bool)
+        xy[:, p, 0] = np.where(keep, values["x"], np.nan)  # an unlabelled part is NaN: a gap
         xy[:, p, 1] = np.where(keep, values["y"], np.nan)
         if (~keep).any():
             low[name] = frames[~keep].tolist()
+    if labelled:  # the images in the order they were labelled: put in frame order
+        order, twice = _frame_order(frames)
+        if twice is not None:
+            a, b = twice
+            raise TrialFormatError(
+                f"{source}: rows {a + 1} and {b + 1} of the table both label frame {frames[a]}; "
+                "keep one"
+            )
+        frames, xy = frames[order], xy[order]
     return Tracks(tuple(names), xy, frames, None, "pixel", True, "deeplabcut-h5", source, low)
+
+
+def _frames(index, labelled: bool, source: str) -> np.ndarray:
+    """Frame numbers of the rows: the index itself (predictions), or the frame of each labelled
+    image, ``labeled-data/<video>/img<frame>.png`` in one level or three (DeepLabCut 2.2 on)."""
+    values = np.asarray(index)
+    if not labelled:
+        if not np.issubdtype(values.dtype, np.integer):
+            first = limits.quote(str(values[:3]), 60)
+            raise TrialFormatError(f"{source}: the index must be frame numbers, got {first}")
+        return values.astype(np.int64)
+    if np.issubdtype(values.dtype, np.integer):  # labels of frames given by number
+        return values.astype(np.int64)
+    cells = [[str(c) for c in i[1:]] if isinstance(i, tuple) else [str(i)] for i in index]
+    return _dlc_frames(cells, source=source, first_line=1)

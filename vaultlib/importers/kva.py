@@ -17,9 +17,13 @@ is copied here. What is read:
   ``TrackPointList/TrackPoint`` elements whose text is ``x;y;t`` (image pixels, y down, and a
   timestamp; a fourth field, a radius, is ignored). Kinovea 0.8 also wrote each point in its
   calibrated units (``UserXInvariant``, ``UserYInvariant``, y up, in ``@UserUnitLength`` of the
-  list, ``px`` when uncalibrated): those are read when every point has them. Kinovea 0.8.15 and
-  some 0.8.16 files count the timestamps of a track from its ``TimePosition`` (the first point
-  at 0): they are shifted, as Kinovea does, and a note says so.
+  list, ``px`` when uncalibrated): those are read when every point has them. Kinovea 0.8 counts
+  the timestamps of a track from its ``TimePosition`` (the first point at 0; ``Track.cs``: "time
+  was stored in relative value"): they are shifted by it, so that tracks started at different
+  times share one frame axis, and a note says so. It writes the calibrated values from the
+  coordinate origin the user set (``CalibrationHelp/CoordinatesOrigin``), or, when none is set
+  (``-1;-1``), from each track's own first point: the second and later tracks are then moved
+  onto the first track's origin (their first points' offset in pixels times ``PixelToUnit``).
 
 A file of Kinovea 0.9 and later gives pixels only, and its ``<Calibration>`` (written in every
 file, in ``Pixels`` when uncalibrated): a calibration by line or by perspective plane in a
@@ -178,6 +182,8 @@ def read_kva(path, *, fps: float | None = None) -> Tracks:
         raise TrialFormatError(f"{source}: some tracks give calibrated coordinates "
                                "(UserXInvariant) and others not; save the .kva again")  # fmt: skip
     calibration = read_calibration(root, source) if calibrated == {False} else None
+    if calibrated == {True} and len(read) > 1:
+        _common_origin(root, read, source, notes)
     units = {r["units"] for r in read}
     if len(units) > 1:
         raise TrialFormatError(f"{source}: tracks in different units {sorted(units)}")
@@ -269,7 +275,38 @@ def _track(track, k, per_frame, origin, fps, source, notes) -> dict:
         units = canonical_units(unit_name, source=f"{source}: {where}")
         _check_user_times(points, frames, fps, source, where)
     return {"name": name, "frames": frames, "xy": user if with_user else raw[:, :2],
-            "units": units, "y_down": not with_user}  # fmt: skip
+            "units": units, "y_down": not with_user, "first_px": raw[0, :2]}  # fmt: skip
+
+
+def _common_origin(root, read: list[dict], source: str, notes: list) -> None:
+    """Put the calibrated points of every track on the first track's origin, in place.
+
+    Kinovea 0.8 writes a track's ``UserXInvariant``/``UserYInvariant`` from the coordinate
+    origin the user set (``CalibrationHelp/CoordinatesOrigin``), and when none is set
+    (``-1;-1``) from that track's own first point (``Track.cs``, ``TrackPointsToXml``): two
+    tracks then have two origins. Each is moved by its first point's offset from the first
+    track's, in pixels times ``CalibrationHelp/PixelToUnit``, y up."""
+    cells = (root.findtext("CalibrationHelp/CoordinatesOrigin") or "").split(";")
+    if len(cells) == 2:
+        ox, oy = (number(c, source=source, where="<CoordinatesOrigin>") for c in cells)
+        if ox >= 0 or oy >= 0:  # Kinovea's own test: one origin for all the tracks
+            return
+    scale = _value(root, "CalibrationHelp/PixelToUnit", source)
+    if scale is None or not scale > 0:
+        raise TrialFormatError(
+            f"{source}: {len(read)} tracks, each written from its own first point (no "
+            "<CoordinatesOrigin> set) and no <PixelToUnit> to place them on one origin; set the "
+            "coordinate origin in Kinovea and save the .kva again"
+        )
+    first = read[0]["first_px"]
+    for r in read[1:]:
+        dx, dy = r["first_px"] - first
+        r["xy"] = r["xy"] + np.array([dx, -dy]) * scale
+    notes.append(
+        f"tracks {', '.join(repr(r['name']) for r in read[1:])}: Kinovea wrote each track from "
+        f"its own first point (no coordinate origin set); moved onto the origin of track "
+        f"{read[0]['name']!r} (its first point)"
+    )
 
 
 def _check_user_times(points, frames, fps, source, where) -> None:
