@@ -3,7 +3,8 @@ book).
 
 Exit codes: 0 success, 1 bad data or files (the message says what is wrong and where), 2 bad
 usage, 3 an internal error (a bug: the one-line message asks for a report; ``--debug`` shows the
-traceback). Errors print ``error: ...`` on stderr, never a traceback. Every command that writes
+traceback). Errors print ``error: ...`` on stderr, never a traceback; warnings ``warning: ...``
+(each once; a trial's doubt once per ``import``). Every command that writes
 (``import``, ``assess -o``, ``export``, ``optimize``) checks its targets before any work and
 writes through :mod:`vaultlib.film.output`: never over an input (even with ``--force``), over an
 existing file only with ``--force``, whole or not at all, replacing a symbolic link instead of
@@ -169,6 +170,7 @@ def parser() -> argparse.ArgumentParser:
 def _import_arguments(imp: argparse.ArgumentParser) -> None:
     from vaultlib import importers
     from vaultlib.film.checks import DIRECTIONS
+    from vaultlib.film.plausibility import SKIP_CHECKS
     from vaultlib.importers.formats import DLC_PCUTOFF
 
     imp.add_argument("export", type=Path, help="the tool's export file")
@@ -254,6 +256,17 @@ def _import_arguments(imp: argparse.ArgumentParser) -> None:
         help="DeepLabCut likelihood threshold",
     )
     imp.add_argument("--camera", type=int, default=1, help="DLTdv camera number")
+    imp.add_argument(
+        "--skip-check",
+        dest="skip_checks",
+        action="append",
+        default=[],
+        choices=SKIP_CHECKS,
+        metavar="CHECK",
+        help="override a plausibility check you know better than (repeat): "
+        + ", ".join(SKIP_CHECKS)
+        + "; recorded in the trial's 'skip_checks'",
+    )
     imp.add_argument("--name", help="trial name (default: the export's file name)")
     imp.add_argument("--plot", type=Path, help="save a plot of the events to this image file")
 
@@ -328,31 +341,28 @@ def _import(args) -> int:
         x1, y1, x2, y2, length = args.scale_from
         scale = importers.scale_from_length((x1, y1), (x2, y2), length)
     units = args.units or ("pixel" if scale is not None else None)
-    with warnings.catch_warnings(record=True) as caught:
-        warnings.simplefilter("always")
-        trial = importers.import_trial(
-            args.export,
-            format=args.format,
-            mapping=dict(args.joint) or None,
-            fps=args.fps,
-            units=units,
-            scale=scale,
-            origin=args.origin,
-            y_down=args.y_down,
-            events=args.events,
-            fill_gaps=args.fill_gaps,
-            mass=args.mass,
-            lengths=args.lengths or "from film",
-            name=args.name,
-            time_unit=args.time_unit,
-            horse={"height_m": args.horse_height, "end_x_m": args.horse_end_x},
-            likelihood=args.likelihood,
-            camera=args.camera,
-            plane=args.plane,
-            direction=args.direction,
-        )
-    for w in caught:
-        print(f"warning: {w.message}", file=sys.stderr)
+    trial = importers.import_trial(
+        args.export,
+        format=args.format,
+        mapping=dict(args.joint) or None,
+        fps=args.fps,
+        units=units,
+        scale=scale,
+        origin=args.origin,
+        y_down=args.y_down,
+        events=args.events,
+        fill_gaps=args.fill_gaps,
+        mass=args.mass,
+        lengths=args.lengths or "from film",
+        name=args.name,
+        time_unit=args.time_unit,
+        horse={"height_m": args.horse_height, "end_x_m": args.horse_end_x},
+        likelihood=args.likelihood,
+        camera=args.camera,
+        plane=args.plane,
+        direction=args.direction,
+        skip_checks=args.skip_checks,
+    )
     csv_path, json_path = trial_paths(trial, args.output)
     for path in (csv_path, json_path):
         check_new_file(path, overwrite=args.force, inputs=[args.export])
@@ -382,12 +392,13 @@ def _plot(trial, path: Path, *, force: bool, inputs) -> None:
     from vaultlib.film import output
     from vaultlib.importers import events
     from vaultlib.views.plotting import plot_events
+    from vaultlib.views.style import DPI
 
     body = film.body_for(trial)
     found = events.suggest_events(trial.time, trial.joints, fps=trial.fps, body=body)
     fig = plot_events(trial.time, trial.events, evidence=found["evidence"], joints=trial.joints)
     with output.replacing(path, force=force, inputs=inputs) as tmp:  # whole or not at all
-        fig.savefig(tmp, dpi=100)
+        fig.savefig(tmp, dpi=DPI)  # the book's 2x: sharp on a phone, 9 pt text at 9 px
 
 
 def _check(directory: Path) -> int:
@@ -456,6 +467,34 @@ def _book(data: Path, output: Path | None) -> int:
     return 0
 
 
+class _WarningPrinter:
+    """``warnings.showwarning`` of the command line: ``warning: MESSAGE`` on stderr, each once.
+
+    A warning's text is printed as it is (it names its file), without Python's ``FILE:LINE:
+    Category:`` prefix and source line. With ``one_trial`` (``import``: the export is checked,
+    then the trial written from it, whose messages name the export, then the trial) a
+    :class:`~vaultlib.film.plausibility.PlausibilityWarning` is one doubt whatever source it
+    names: printed the first time only.
+    """
+
+    def __init__(self, *, one_trial: bool = False):
+        self.one_trial = one_trial
+        self.seen: set = set()
+
+    def key(self, message) -> tuple:
+        text = str(message)
+        source = getattr(message, "source", None)
+        if self.one_trial and source and text.startswith(f"{source}: "):
+            return type(message).__name__, getattr(message, "check", None), text[len(source) :]
+        return type(message).__name__, text
+
+    def __call__(self, message, category, filename, lineno, file=None, line=None) -> None:
+        key = self.key(message)
+        if key not in self.seen:
+            self.seen.add(key)
+            print(f"warning: {message}", file=sys.stderr, flush=True)
+
+
 def main(argv=None) -> int:
     """Run the command line; returns the exit code (0 ok, 1 bad data, 2 bad usage, 3 a bug)."""
     argv = list(sys.argv[1:] if argv is None else argv)
@@ -464,6 +503,13 @@ def main(argv=None) -> int:
         args = parser().parse_args([a for a in argv if a != "--debug"])
     except SystemExit as stop:  # argparse: --help (0) or a usage error (2)
         return int(stop.code or 0)
+    with warnings.catch_warnings():  # Python's filters (or -W's) decide which are shown
+        warnings.showwarning = _WarningPrinter(one_trial=args.command == "import")
+        return _run(args, debug)
+
+
+def _run(args, debug: bool) -> int:
+    """Run the parsed command; errors become messages and exit codes (see :func:`main`)."""
     try:
         if args.command == "import":
             return _import(args)

@@ -34,7 +34,7 @@ import pytest
 from trial_files import make_trial
 
 from vaultlib import cli, film
-from vaultlib.film import output
+from vaultlib.film import output, probe
 from vaultlib.importers import writers
 
 DATA = film.data_dir()
@@ -167,13 +167,6 @@ def test_an_export_through_the_output_path_on_a_full_disk_keeps_the_old_file(
     assert len(target.read_text().splitlines()) > trial1.n_frames
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="writers.write_trc/write_csv/write_mot write their target directly "
-    "(Path.write_text), not through film.output: on a full disk the bare writer leaves a "
-    "partial file at the target (the command line's export is safe: it goes through "
-    "output.replacing)",
-)
 @pytest.mark.parametrize("to", writers.EXPORTS)
 def test_a_bare_export_writer_on_a_full_disk_leaves_no_partial_file(small_disk, trial1, to):
     out = small_disk / "out"
@@ -181,8 +174,23 @@ def test_a_bare_export_writer_on_a_full_disk_leaves_no_partial_file(small_disk, 
     fill(small_disk, leave=4096)
     with pytest.raises(OSError) as info:
         writers.export_trial(trial1, out, to=to)
-    assert is_enospc(info.value)
+    assert is_enospc(info.value) and str(out / f"trial1.{to}") in str(info.value), info.value
     assert listing(out) == [], f"left {listing(out)}"
+    room(small_disk)
+    writers.export_trial(trial1, out, to=to)  # a rerun works
+
+
+@pytest.mark.parametrize("to", writers.EXPORTS)
+def test_a_bare_export_writer_on_a_full_disk_keeps_the_previous_file(small_disk, trial1, to):
+    out = small_disk / "out"
+    out.mkdir()
+    target = out / f"trial1.{to}"
+    target.write_text("the previous export\n")
+    fill(small_disk, leave=4096)
+    with pytest.raises(OSError) as info:
+        writers.export_trial(trial1, out, to=to, force=True)
+    assert is_enospc(info.value) and "left as it was" in str(info.value), info.value
+    assert listing(out) == [target.name] and target.read_text() == "the previous export\n"
 
 
 def test_write_text_on_a_full_disk_keeps_the_previous_table(small_disk):
@@ -234,6 +242,8 @@ def test_the_command_line_import_on_a_full_disk_keeps_the_old_trial(small_disk, 
     code, text = run_cli(*args)
     assert code == 1 and "error: " in text and "No space left on device" in text, text
     assert "Traceback" not in text and "internal error" not in text, text
+    assert f"{out / 'trial1.csv'} and trial1.json" in text, text
+    assert "the old trial was kept" in text, text
     assert snapshot(out) == before, "the old trial changed or a hidden file was left"
     room(small_disk)
     code, again = run_cli(*args)  # a rerun works once there is room
@@ -241,12 +251,6 @@ def test_the_command_line_import_on_a_full_disk_keeps_the_old_trial(small_disk, 
     assert listing(out) == ["trial1.csv", "trial1.json"]
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="save_trial's ENOSPC is the bare OSError of the write: `vaultbook import` prints "
-    "'error: No space left on device' without the file and without saying the old trial was "
-    "kept, where export and assess -o (film.output.replacing) name both",
-)
 def test_the_import_message_on_a_full_disk_names_the_trial_and_says_it_was_kept(small_disk):
     out = small_disk / "trials"
     film.save_trial(make_trial(), out)
@@ -254,7 +258,11 @@ def test_the_import_message_on_a_full_disk_names_the_trial_and_says_it_was_kept(
     with pytest.raises(OSError) as info:
         film.save_trial(make_trial(description="SYNTHETIC RECONSTRUCTION new"), out,
                         overwrite=True)  # fmt: skip
-    assert "trialx" in str(info.value) and "left as it was" in str(info.value), info.value
+    message = str(info.value)
+    assert is_enospc(info.value), message
+    assert str(out / "trialx.csv") in message and "trialx.json" in message, message
+    assert "the old trial was kept" in message, message
+    assert message.count("No space left on device") == 1, message
 
 
 # --- a writer killed at random points -------------------------------------------------------
@@ -306,22 +314,16 @@ def test_a_trial_rewriter_killed_at_random_points_leaves_one_whole_version(tmp_p
         visible = [n for n in os.listdir(tmp_path) if not n.startswith(".")]
         assert sorted(visible) == ["trialx.csv", "trialx.json"], visible
     film.save_trial(trials[0], tmp_path, overwrite=True)  # the next writer goes through
-    left = [n for n in os.listdir(tmp_path) if not n.startswith(PROBE)]  # see the xfail below
+    left = os.listdir(tmp_path)  # a probe of the folder's writability included (tests below)
     assert sorted(left) == ["trialx.csv", "trialx.json"], "leftovers stay"
     assert len(written) == 2, "no kill came after a commit: the delays are too short"
 
 
-PROBE = ".vaultbook-probe."  # check_output's probe of a writable folder (mkstemp, then unlink)
+PROBE = probe.PROBE_PREFIX  # check_output's named probe of a writable folder
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="a writer killed between check_output's probe mkstemp and its unlink leaves "
-    "'.vaultbook-probe.XXXXXXXX' in the folder for good: no later writer removes it (seen 1 "
-    "time in 6 runs of the random-kill test above)",
-)
-def test_a_writer_killed_in_its_probe_leaves_nothing_after_the_next(tmp_path, monkeypatch):
-    film.save_trial(make_trial(), tmp_path)
+def _interrupt_named_probes(m) -> None:
+    """A writer "killed" (KeyboardInterrupt) between its named probe's creation and removal."""
     real = os.unlink
 
     def killed(path, *args, **kwargs):
@@ -329,12 +331,58 @@ def test_a_writer_killed_in_its_probe_leaves_nothing_after_the_next(tmp_path, mo
             raise KeyboardInterrupt  # stands for SIGKILL between the probe's create and unlink
         return real(path, *args, **kwargs)
 
+    m.setattr(os, "unlink", killed)
+
+
+@pytest.mark.skipif(not hasattr(os, "O_TMPFILE"), reason="needs O_TMPFILE (Linux)")
+def test_the_writable_folder_probe_has_no_name_a_kill_could_leave(tmp_path, monkeypatch):
+    film.save_trial(make_trial(), tmp_path)
+    real = os.open
+
+    def killed(path, flags, *args, **kwargs):
+        fd = real(path, flags, *args, **kwargs)
+        if flags & os.O_TMPFILE == os.O_TMPFILE:  # the probe is open: a kill here
+            os.close(fd)
+            raise KeyboardInterrupt
+        return fd
+
     with monkeypatch.context() as m:
-        m.setattr(os, "unlink", killed)
+        m.setattr(os, "open", killed)
         with pytest.raises(KeyboardInterrupt):
             film.save_trial(make_trial(), tmp_path, overwrite=True)
+    assert sorted(os.listdir(tmp_path)) == ["trialx.csv", "trialx.json"]
+
+
+def test_a_writer_killed_in_its_named_probe_leaves_nothing_after_the_next(tmp_path,
+                                                                          monkeypatch):  # fmt: skip
+    """Where O_TMPFILE is missing (other systems, some file systems) the probe has a name."""
+    monkeypatch.delattr(os, "O_TMPFILE", raising=False)
+    film.save_trial(make_trial(), tmp_path)
+    with monkeypatch.context() as m:
+        _interrupt_named_probes(m)
+        with pytest.raises(KeyboardInterrupt):
+            film.save_trial(make_trial(), tmp_path, overwrite=True)
+    assert [n for n in os.listdir(tmp_path) if n.startswith(PROBE)], "no probe was interrupted"
     film.save_trial(make_trial(), tmp_path, overwrite=True)  # the next writer
     assert sorted(os.listdir(tmp_path)) == ["trialx.csv", "trialx.json"]
+
+
+@pytest.mark.skipif(not hasattr(os, "fork"), reason="needs os.fork (POSIX)")
+def test_only_the_probes_of_writers_no_longer_running_are_removed(tmp_path):
+    pid = os.fork()
+    if pid == 0:
+        os._exit(0)
+    os.waitpid(pid, 0)  # a writer that has exited (its pid is free)
+    dead, running = f"{PROBE}{pid}.abcd1234", f"{PROBE}{os.getppid()}.abcd1234"
+    old, young, other = f"{PROBE}k2j3h4g5", f"{PROBE}z9y8x7w6", ".vaultbook-probe-notes.txt"
+    for name in (dead, running, old, young, other):
+        (tmp_path / name).touch()
+    kept = f"{PROBE}{pid}.data"  # a probe's name, a dead writer, but not empty: not a probe
+    (tmp_path / kept).write_text("someone's data\n")
+    (tmp_path / "notes").mkdir()
+    os.utime(tmp_path / old, (time.time() - 120,) * 2)  # an older version's probe, 2 min old
+    output.check_output(tmp_path / "table.csv")
+    assert sorted(os.listdir(tmp_path)) == sorted([running, young, other, kept, "notes"])
 
 
 @pytest.mark.skipif(not hasattr(os, "fork"), reason="needs os.fork (POSIX)")
@@ -359,6 +407,6 @@ def test_an_output_writer_killed_at_random_points_leaves_one_whole_version(tmp_p
     assert seen == {0, 1}, "no kill came after a rename: the delays are too short"
     output.write_text(target, texts[0], force=True)
     assert target.read_text() == texts[0]
-    left = [n for n in os.listdir(tmp_path) if n != "table.csv" and not n.startswith(PROBE)]
+    left = [n for n in os.listdir(tmp_path) if n != "table.csv"]
     # a kill before the rename leaves its hidden temporary folder (nothing visible)
     assert all(n.startswith(".table.csv.") and n.endswith(".tmp") for n in left), left

@@ -1,5 +1,6 @@
 """Tests of the importers on files written here in each tool's documented layout."""
 
+import re
 import warnings
 
 import numpy as np
@@ -9,6 +10,7 @@ from signals import FPS, vault_motion
 
 from vaultlib import film, importers
 from vaultlib.film.checks import TrialFormatError
+from vaultlib.film.plausibility import PlausibilityWarning
 
 HORSE = {"height_m": 1.35, "end_x_m": 3.6}
 SCALE = 0.004  # m per pixel
@@ -294,3 +296,49 @@ def test_a_kinovea_annotation_file_is_detected_and_a_truncated_one_named(tmp_pat
     words = r"notes\.kva: expected a Kinovea annotation file \(\.kva\), whose root element is "
     with pytest.raises(TrialFormatError, match=words + "<KinoveaVideoAnalysis>; found <Workbook>"):
         importers.read_tracks(other)
+
+
+def _relabelled_export(tmp_path):
+    """The shipped trial1 (a 100 frames/s film) as a TRC labelled 120 frames/s, and its events."""
+    from vaultlib.importers.writers import write_trc
+
+    real = film.load_trial(film.data_dir() / "trial1.json")
+    fast = film.Trial("fast", real.frames / 120.0, real.joints, real.frames, real.events, 120.0,
+                      dict(real.meta))  # fmt: skip
+    events = [real.meta["events"][k] for k in ("hand_contact", "takeoff", "landing")]
+    return write_trc(fast, tmp_path / "fast.trc"), events, real.meta["horse"]
+
+
+def test_skip_checks_passes_the_override_to_the_checks_and_the_trial(tmp_path):
+    path, events, horse = _relabelled_export(tmp_path)
+    options = dict(plane="XY", events=events, mass=68.92, horse=horse)
+    with pytest.raises(TrialFormatError, match="the CM falls at g = 14.0"):
+        importers.import_trial(path, **options)
+    trial = importers.import_trial(path, **options, skip_checks=["gravity"])
+    assert trial.meta["skip_checks"] == ["gravity"]
+    json_path = film.save_trial(trial, tmp_path / "out")[1]  # save and load skip it too
+    assert film.load_trial(json_path).meta["skip_checks"] == ["gravity"]
+
+
+def test_skip_checks_mass_silences_the_mass_warning(tmp_path, motion):
+    t, joints, _ = motion
+    path = write_kinovea(tmp_path / "vault.csv", t, joints * 100.0, ENGLISH)
+    options = dict(units="cm", mass=140.0, events=[20, 40, 111], horse=HORSE)
+    with pytest.warns(PlausibilityWarning, match="pounds typed as kilograms") as caught:
+        importers.import_trial(path, **options)
+    assert caught[0].message.source == str(path) and caught[0].message.check == "mass"
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        trial = importers.import_trial(path, **options, skip_checks=("mass",))
+    assert trial.meta["skip_checks"] == ["mass"]
+
+
+@pytest.mark.parametrize(
+    ("names", "words"),
+    [(["gravty"], "did you mean 'gravity'?"), ("mass", "must be a list of check names")],
+)
+def test_skip_checks_names_only_checks_that_can_be_skipped(tmp_path, motion, names, words):
+    t, joints, _ = motion
+    path = write_kinovea(tmp_path / "vault.csv", t, joints * 100.0, ENGLISH)
+    with pytest.raises(ValueError, match=re.escape(words)):
+        importers.import_trial(path, units="cm", events=[20, 40, 111], skip_checks=names)

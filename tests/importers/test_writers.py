@@ -1,5 +1,8 @@
 """Writers of tool layouts: TRC and CSV markers read back, the .mot's x1..x7 in degrees."""
 
+import errno
+import os
+
 import numpy as np
 import pytest
 from signals import VAULT_BODY, vault_motion
@@ -62,3 +65,39 @@ def test_export_trial_names_the_file(tmp_path, trial):
     assert export_trial(trial, tmp_path, to="mot") == tmp_path / "v.mot"
     with pytest.raises(ValueError, match="to must be one of"):
         export_trial(trial, tmp_path, to="xls")
+
+
+@pytest.mark.parametrize("writer", [write_trc, write_csv, write_mot])
+def test_a_writer_replaces_a_file_only_with_force(tmp_path, trial, writer):
+    path = writer(trial, tmp_path / "v.out")
+    first = path.read_text()
+    path.write_text("the previous file\n")
+    with pytest.raises(FileExistsError, match="pass force=True"):
+        writer(trial, path)
+    assert path.read_text() == "the previous file\n"
+    assert writer(trial, path, force=True) == path and path.read_text() == first
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["v.out"]  # no temporary left
+
+
+@pytest.mark.parametrize("to", ["trc", "csv", "mot"])
+def test_a_failed_write_leaves_the_previous_file_and_no_temporary(tmp_path, trial, to,
+                                                                  monkeypatch):  # fmt: skip
+    target = tmp_path / f"v.{to}"
+    target.write_text("the previous export\n")
+
+    def fsync(fd):  # a full disk: what was written never reaches it
+        raise OSError(errno.ENOSPC, "No space left on device")
+
+    monkeypatch.setattr(os, "fsync", fsync)
+    with pytest.raises(OSError, match=r"No space left on device: .*v\.\w+ was not written"):
+        export_trial(trial, tmp_path, to=to, force=True)
+    assert target.read_text() == "the previous export\n"
+    assert sorted(p.name for p in tmp_path.iterdir()) == [target.name]
+
+
+def test_export_trial_refuses_a_name_that_is_not_plain(tmp_path, trial):
+    escaping = film.Trial("../v", trial.time, trial.joints, trial.frames, trial.events,
+                          trial.fps, trial.meta)  # fmt: skip
+    with pytest.raises(ValueError, match="not a plain file name"):
+        export_trial(escaping, tmp_path / "out", to="csv")
+    assert not (tmp_path / "v.csv").exists()

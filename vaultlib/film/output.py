@@ -6,7 +6,10 @@ Every writer of vaultlib (:func:`vaultlib.film.save_trial`, the command line's `
 * :func:`check_output` checks a target *before any work*: it refuses an input file or a file
   directly inside an input trial directory (always, even with ``force``), an existing file or
   link unless ``force``, a directory, a missing parent folder and a folder this process cannot
-  write in (a probe file is created and removed), each with a message naming the file.
+  write in, each with a message naming the file. The folder is probed by creating a file in
+  it, as the write will (:func:`vaultlib.film.probe.probe_folder`: an unnamed ``O_TMPFILE``
+  file, which a kill cannot leave behind, or a named probe the next writer removes if its
+  writer was killed).
 * :func:`replacing` writes through a fresh hidden temporary directory in the target's folder
   (the file keeps its own name, which some formats write into the file): the caller writes the
   file there, then it is flushed, ``os.fsync``-ed and renamed onto the target with
@@ -29,13 +32,15 @@ import tempfile
 from collections.abc import Iterable, Iterator
 from pathlib import Path
 
+from vaultlib.film.probe import probe_folder
+
 try:
     import fcntl
 except ImportError:  # pragma: no cover - Windows: an O_EXCL lock file only
     fcntl = None
 
 __all__ = ["check_output", "replacing", "write_text", "plain_name", "fsync_directory",
-           "WriterLock"]  # fmt: skip
+           "not_written", "WriterLock"]  # fmt: skip
 
 
 def plain_name(name: str, *, source: str, what: str = "'name'") -> str:
@@ -131,10 +136,8 @@ def check_output(
                 f"the folder {parent} does not exist: cannot write {path}; create it first"
             )
         parent.mkdir(parents=True, exist_ok=True)
-    try:  # os.access says yes to root on a read-only mount: try it
-        fd, probe = tempfile.mkstemp(prefix=".vaultbook-probe.", dir=parent)
-        os.close(fd)
-        os.unlink(probe)
+    try:
+        probe_folder(parent)
     except OSError as err:
         raise PermissionError(
             err.errno or errno.EACCES,
@@ -182,6 +185,23 @@ def place(tmp: Path, target: Path, *, force: bool) -> None:
     os.unlink(tmp)
 
 
+def not_written(err: OSError, what: str) -> OSError:
+    """An OSError of ``err``'s kind (errno) saying why and ``what`` was (not) written.
+
+    ``err``'s own reason (``strerror``: "No space left on device") comes first; an error that
+    is already one of these (a writer inside another's temporary folder) keeps its reason, not
+    its inner file's name.
+    """
+    reason = getattr(err, "reason", None) or err.strerror or str(err)
+    new = (
+        OSError(f"{reason}: {what}")
+        if err.errno is None
+        else OSError(err.errno, f"{reason}: {what}")
+    )
+    new.reason = reason
+    return new
+
+
 @contextlib.contextmanager
 def replacing(path, *, force: bool = False, inputs: Iterable = ()) -> Iterator[Path]:
     """Write ``path`` whole or not at all: yields the temporary path to write, then commits.
@@ -210,11 +230,8 @@ def replacing(path, *, force: bool = False, inputs: Iterable = ()) -> Iterator[P
         except FileExistsError:
             raise
         except OSError as err:
-            raise OSError(
-                err.errno,
-                f"{err.strerror or err}: {target} was not written (left as it was, no "
-                "temporary file left)",
-            ) from err
+            raise not_written(err, f"{target} was not written (left as it was, no temporary "
+                              "file left)") from err  # fmt: skip
         fsync_directory(target.parent)
     finally:
         shutil.rmtree(tmpdir, ignore_errors=True)

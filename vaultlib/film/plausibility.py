@@ -97,11 +97,23 @@ __all__ = [
 
 
 class PlausibilityWarning(UserWarning):
-    """A trial that loads but whose metadata the film or the gymnast range makes doubtful."""
+    """A trial that loads but whose metadata the film or the gymnast range makes doubtful.
+
+    ``source`` is the file (or trial) the message begins with, ``check`` the name that skips
+    it (:data:`SKIP_CHECKS`): the command line prints a doubt once, however many times the
+    trial is checked (``vaultbook import`` checks the export, then the trial it writes).
+    """
+
+    def __init__(self, message: str = "", *, source: str | None = None, check: str | None = None):
+        super().__init__(message)
+        self.source, self.check = source, check
 
 
 def _skip_hint(name: str) -> str:
-    return f'if you know better, add "{name}" to the trial JSON\'s "skip_checks" list'
+    return (
+        f'if you know better, add "{name}" to the trial JSON\'s "skip_checks" list (import: '
+        f"--skip-check {name})"
+    )
 
 
 _DIRECTION_HINT = (
@@ -161,13 +173,12 @@ def _warn_mass(mass: float, *, source: str) -> None:
         if lo <= kg <= hi
         else "check 'subject_mass_kg' (import: --mass), in kilograms"
     )
-    warnings.warn(
+    text = (
         f"{source}: 'subject_mass_kg' = {mass:g} kg is outside the {lo:g} to {hi:g} kg of a "
         f"gymnast who vaults (every force and energy of the book scales with it): {cause}; "
-        f"{_skip_hint('mass')}",
-        PlausibilityWarning,
-        stacklevel=4,
+        f"{_skip_hint('mass')}"
     )
+    warnings.warn(PlausibilityWarning(text, source=source, check="mass"), stacklevel=4)
 
 
 def _cm(joints: np.ndarray, lengths) -> np.ndarray:
@@ -394,13 +405,12 @@ def check_lengths(distances, given, *, source: str, skip=()) -> None:
             f"over {len(distances)} frames; refused beyond {SEGMENT_ERROR_TOL[0]:.0%} or "
             f"{SEGMENT_ERROR_TOL[1]:g} m): {listed}: {fix}"
         )
-    warnings.warn(
+    text = (
         f"{source}: the segment lengths given differ from the film's (median joint distance "
         f"over {len(distances)} frames; more than {SEGMENT_WARN_TOL[0]:.0%} or "
-        f"{SEGMENT_WARN_TOL[1]:g} m): {listed}: {fix}",
-        PlausibilityWarning,
-        stacklevel=3,
+        f"{SEGMENT_WARN_TOL[1]:g} m): {listed}: {fix}"
     )
+    warnings.warn(PlausibilityWarning(text, source=source, check="segment_lengths"), stacklevel=3)
 
 
 def check_motion(

@@ -36,7 +36,7 @@ from vaultlib.film.checks import (
 )
 from vaultlib.film.csv_table import COLUMNS
 from vaultlib.film.io import check_data, check_metadata
-from vaultlib.film.output import WriterLock, check_output, fsync_directory
+from vaultlib.film.output import WriterLock, check_output, fsync_directory, not_written
 from vaultlib.film.pair import HASH_KEY, pin_path, sha256
 from vaultlib.film.trial import Trial
 
@@ -259,7 +259,8 @@ def save_trial(
         If another process is writing a trial of this stem in ``directory``; nothing is written.
     OSError
         If the directory cannot be created or written (``directory`` names a file,
-        permissions); the existing files are as before.
+        permissions, a full disk: ENOSPC, the message naming the trial's files and saying the
+        old trial was kept); the existing files are as before.
 
     Notes
     -----
@@ -350,6 +351,11 @@ def save_trial(
             meta[HASH_KEY] = _write_csv(temporary[0], trial, decimals)
             _write_text(temporary[1], _json_text(meta, source))
             _commit(temporary[0], temporary[1], csv_path, json_path)
+        except OSError as err:  # a full disk, an I/O error: say which trial, and what is left
+            kept = "the old trial was kept" if json_path.exists() else "nothing was left"
+            what = (f"trial {trial.name!r} ({csv_path} and {json_path.name}) was not written "
+                    f"({kept}, no temporary file left)")  # fmt: skip
+            raise not_written(err, what) from err
         finally:
             for tmp in temporary:
                 with contextlib.suppress(OSError):

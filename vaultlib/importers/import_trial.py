@@ -103,6 +103,7 @@ def import_trial(
     joints: dict | None = None,
     plane: str | None = None,
     direction: str = "left-to-right",
+    skip_checks=(),
 ) -> film.Trial:
     """Read a digitizing tool's export as a trial in SI units, refusing anything doubtful.
 
@@ -161,6 +162,12 @@ def import_trial(
         Which way the gymnast runs along the file's x axis; ``"right-to-left"`` (filmed from
         the other side) mirrors x (:func:`vaultlib.film.units.to_metres`), recorded in
         ``meta["converted_from"]``. A film moving towards -x is refused without it.
+    skip_checks : sequence of str, keyword-only
+        Plausibility checks to override because you know better than the film, from
+        :data:`vaultlib.film.plausibility.SKIP_CHECKS` (``"gravity"``, ``"segment_lengths"``,
+        ``"floor"``, ``"mass"``; command line: ``--skip-check NAME``): skipped here, recorded
+        as the trial's ``meta["skip_checks"]`` and so skipped by :func:`vaultlib.film.save_trial`
+        and :func:`vaultlib.film.load_trial` too.
 
     Returns
     -------
@@ -191,11 +198,12 @@ def import_trial(
         )
         mapping = joints
     path = Path(path)
+    skip = _skip_checks(skip_checks)
     tracks = read_tracks(path, format=format, time_unit=time_unit, fps=fps,
                          likelihood=likelihood, camera=camera, plane=plane)  # fmt: skip
     source = tracks.source
     mapping = resolve_mapping(tracks.names, mapping, source)
-    mass, lengths, horse = _subject(mass, lengths, horse, source)
+    mass, lengths, horse = _subject(mass, lengths, horse, source, skip)
     if fps is None and tracks.rate is not None:
         fps = tracks.rate  # the rate the file declares (and its reader checked), as written
     if fps is None:
@@ -273,7 +281,7 @@ def import_trial(
     motion_lengths = film_lengths if lengths == FROM_FILM else np.asarray(lengths, dtype=float)
     plausibility.check_motion(joints_m, rows, fps=fps, lengths=motion_lengths, frames=frames,
                               source=source, horse=horse, direction=direction,
-                              y_down=y_down)  # fmt: skip
+                              y_down=y_down, skip=skip)  # fmt: skip
     meta = {
         "format": FORMAT,
         "name": name or path.stem,
@@ -303,10 +311,28 @@ def import_trial(
         meta["horse"] = horse
     if fill_gaps is not None:
         meta["gaps_filled"] = gaps
+    if skip:
+        meta["skip_checks"] = list(skip)
     return film.Trial(meta["name"], time, joints_m, frames, rows, float(fps), meta)
 
 
-def _subject(mass, lengths, horse, source: str):
+def _skip_checks(names) -> tuple[str, ...]:
+    """The plausibility checks named to be skipped, each one of ``SKIP_CHECKS``, in order."""
+    if isinstance(names, str):
+        raise ValueError(f"skip_checks must be a list of check names, e.g. [{names!r}]")
+    skip = []
+    for name in names:
+        if name not in plausibility.SKIP_CHECKS:
+            raise ValueError(
+                f"skip_checks names {name!r}{checks.closest(str(name), plausibility.SKIP_CHECKS)},"
+                f" not one of the checks that can be skipped, {plausibility.SKIP_CHECKS}"
+            )
+        if name not in skip:
+            skip.append(name)
+    return tuple(skip)
+
+
+def _subject(mass, lengths, horse, source: str, skip=()):
     """The mass (kg), lengths and horse given, checked as the loader checks the metadata."""
     if mass is not None:
         mass = checks.check_positive_number(mass, source=source, key="mass", unit="kg")
@@ -321,7 +347,8 @@ def _subject(mass, lengths, horse, source: str):
         if set(horse) != {"height_m", "end_x_m"} or not all(map(checks.is_number, horse.values())):
             raise ValueError(f"horse must be {{'height_m': .., 'end_x_m': ..}} (m), got {horse!r}")
         horse = {k: float(v) for k, v in horse.items()}
-    meta = {"subject_mass_kg": mass, "segment_lengths_m": lengths, "horse": horse}
+    meta = {"subject_mass_kg": mass, "segment_lengths_m": lengths, "horse": horse,
+            "skip_checks": list(skip)}  # fmt: skip
     plausibility.check_meta_ranges(meta, source=source)
     return mass, lengths, horse
 

@@ -40,7 +40,7 @@ from vaultlib.film import checks, limits
 from vaultlib.film.checks import TrialFormatError
 from vaultlib.importers.formats import _NUMBER, Tracks, number
 from vaultlib.importers.grid import beyond_frames
-from vaultlib.importers.kinovea import _check_overlap, _timecode
+from vaultlib.importers.kinovea import _TIMECODE, _check_overlap, _timecode
 from vaultlib.importers.unit_names import canonical_units
 
 __all__ = ["MAX_ROWS", "MAX_COLUMNS", "read_kinovea_xml", "is_spreadsheetml", "worksheet_rows"]
@@ -240,7 +240,31 @@ def read_kinovea_xml(path, *, time_unit: str | None = None, fps: float | None = 
     units = None
     current = None
     skipping = None
+    # (rows, it, ix, iy) of the track whose data rows come now: its plain rows (a timecode or
+    # frame and two decimal numbers, each finite) are appended here, as _data_row would
+    fast = None
+    timecodes = time_unit != "frames"
+    scale = 1000.0 if time_unit == "ms" else 1.0
     for line, row in rows:
+        if fast is None and skipping is None and current is not None and current["cols"]:
+            fast = (current["rows"], *current["cols"])  # the state only the rows below change
+        if fast is not None and len(row) == 3:  # the common row, at once
+            (c0, a), (c1, b), (c2, c) = row
+            if c0 == 0 and c1 == 1 and c2 == 2:
+                cells = (a, b, c)
+                tx, xx, yx = cells[fast[1]], cells[fast[2]], cells[fast[3]]
+                m = _TIMECODE.fullmatch(tx) if timecodes else _NUMBER.fullmatch(tx)
+                if m and _NUMBER.fullmatch(xx) and _NUMBER.fullmatch(yx):
+                    x, y = float(xx), float(yx)
+                    if timecodes:
+                        h, mi, sec, frac = m.groups()
+                        t = int(h) * 3600 + int(mi) * 60 + int(sec) + int(frac) / 10 ** len(frac)
+                        t = t / scale
+                    else:
+                        t = float(tx)
+                    if math.isfinite(x) and math.isfinite(y) and math.isfinite(t):
+                        fast[0].append((line, t, x, y))
+                        continue
         if (
             skipping is None
             and current is not None
@@ -250,8 +274,9 @@ def read_kinovea_xml(path, *, time_unit: str | None = None, fps: float | None = 
             and _NUMERIC.fullmatch(row[1][1])
             and _NUMERIC.fullmatch(row[2][1])
         ):
-            _data_row(current, line, row, time_unit, source)  # the common row, at once
+            _data_row(current, line, row, time_unit, source)  # the common row
             continue
+        fast = None  # any other row may change the state: read again at the next row
         filled = [text for _, text in row]
         if not filled:
             current, skipping = None, None
@@ -368,7 +393,8 @@ def _placed(blocks, fps, time_unit, units, source, notes) -> Tracks:
         fps = checks.check_positive_number(fps, source=source, key="fps", unit="frames/s")
     starts, tracks = [], []
     for b in blocks:
-        t = np.array([r[1] for r in b["rows"]])
+        table = np.array(b["rows"], dtype=float)  # (line, time, x, y) a row
+        t = table[:, 1]
         scaled = t if time_unit == "frames" else t * fps
         if (k := beyond_frames(scaled)) is not None:
             raise TrialFormatError(
@@ -396,7 +422,7 @@ def _placed(blocks, fps, time_unit, units, source, notes) -> Tracks:
                 "(frames removed? check fps)"
             )
         starts.append(start)
-        tracks.append(np.array([[r[2], r[3]] for r in b["rows"]]))
+        tracks.append(table[:, 2:4])
     _check_overlap(blocks, starts, tracks, source)  # the span, before the grid is allocated
     firsts = {b["rows"][0][1] for b in blocks}
     if time_unit != "frames" and fps > 100 and len(firsts) > 1:

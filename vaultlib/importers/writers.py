@@ -9,17 +9,21 @@
   ``inDegrees=yes``): x1, x2 (the wrist) in metres, the angles x3..x7 in degrees, unwrapped
   along time (no jump of 360 degrees where an angle crosses +-180).
 
-Each writes a new file and refuses to overwrite one.
+Each refuses to overwrite a file unless ``force=True`` and writes through
+:func:`vaultlib.film.output.write_text`: to a temporary file beside the target, fsync-ed, then
+renamed onto it, so a failed write (a full disk) leaves the previous file, or none, and no
+temporary file; a symbolic link at the target is replaced, never followed.
 """
 
 from __future__ import annotations
 
+import os
 from pathlib import Path
 
 import numpy as np
 
 from vaultlib import kinematics
-from vaultlib.film import Trial
+from vaultlib.film import Trial, output
 from vaultlib.segments import JOINT_NAMES
 
 __all__ = ["EXPORTS", "write_trc", "write_csv", "write_mot", "export_trial"]
@@ -27,17 +31,24 @@ __all__ = ["EXPORTS", "write_trc", "write_csv", "write_mot", "export_trial"]
 EXPORTS = ("trc", "csv", "mot")
 
 
-def _new(path) -> Path:
+def _new(path, force: bool) -> Path:
     path = Path(path)
-    if path.exists():
-        raise FileExistsError(f"{path} exists: nothing is overwritten; remove it or pick -o")
+    if os.path.lexists(path) and not force:
+        raise FileExistsError(
+            f"{path} exists: nothing is overwritten; remove it, pick -o or pass force=True "
+            "(command line: --force)"
+        )
     path.parent.mkdir(parents=True, exist_ok=True)
     return path
 
 
-def write_trc(trial: Trial, path) -> Path:
+def _write(path: Path, lines: list[str], force: bool) -> Path:
+    return output.write_text(path, "\n".join(lines) + "\n", force=force)
+
+
+def write_trc(trial: Trial, path, *, force: bool = False) -> Path:
     """The joints as TRC markers (mm; X forward, Y up, Z = 0); returns the path written."""
-    path = _new(path)
+    path = _new(path, force)
     n, p = trial.n_frames, len(JOINT_NAMES)
     mm = np.zeros((n, p, 3))
     mm[..., :2] = trial.joints * 1000.0
@@ -55,25 +66,23 @@ def write_trc(trial: Trial, path) -> Path:
         cells = [str(int(trial.frames[r])), repr(float(trial.time[r]))]
         cells += [repr(float(v)) for v in mm[r].ravel()]
         lines.append("\t".join(cells))
-    path.write_text("\n".join(lines) + "\n", encoding="utf-8")
-    return path
+    return _write(path, lines, force)
 
 
-def write_csv(trial: Trial, path) -> Path:
+def write_csv(trial: Trial, path, *, force: bool = False) -> Path:
     """One row a frame: frame, time_s, then x, y of each joint (m); returns the path."""
-    path = _new(path)
+    path = _new(path, force)
     head = ["frame", "time_s"] + [f"{j}_{a}_m" for j in JOINT_NAMES for a in "xy"]
     lines = [",".join(head)]
     for r in range(trial.n_frames):
         values = [repr(float(v)) for v in trial.joints[r].ravel()]
         lines.append(",".join([str(int(trial.frames[r])), repr(float(trial.time[r]))] + values))
-    path.write_text("\n".join(lines) + "\n", encoding="utf-8")
-    return path
+    return _write(path, lines, force)
 
 
-def write_mot(trial: Trial, path) -> Path:
+def write_mot(trial: Trial, path, *, force: bool = False) -> Path:
     """x1..x7 as an OpenSim ``.mot``: x1, x2 in m, x3..x7 in degrees; returns the path."""
-    path = _new(path)
+    path = _new(path, force)
     q = kinematics.joints_to_q(trial.joints)
     # unwrapped along time, column by column, so that a relative angle crossing +-180 degrees
     # goes on (181, 182...) instead of jumping by 360 degrees between two rows
@@ -87,13 +96,17 @@ def write_mot(trial: Trial, path) -> Path:
              "inDegrees=yes", "endheader", "\t".join(cols)]  # fmt: skip
     for r in range(trial.n_frames):
         lines.append("\t".join(repr(float(v)) for v in (trial.time[r], *q[r])))
-    path.write_text("\n".join(lines) + "\n", encoding="utf-8")
-    return path
+    return _write(path, lines, force)
 
 
-def export_trial(trial: Trial, directory, *, to: str) -> Path:
-    """Write ``trial`` as ``DIRECTORY/<name>.<to>`` (``to`` one of :data:`EXPORTS`)."""
+def export_trial(trial: Trial, directory, *, to: str, force: bool = False) -> Path:
+    """Write ``trial`` as ``DIRECTORY/<name>.<to>`` (``to`` one of :data:`EXPORTS`).
+
+    ``force`` replaces an existing file. The file name comes from the trial's ``name``, which
+    must be a plain name (:func:`vaultlib.film.output.plain_name`).
+    """
     writers = {"trc": write_trc, "csv": write_csv, "mot": write_mot}
     if to not in writers:
         raise ValueError(f"to must be one of {EXPORTS}, got {to!r}")
-    return writers[to](trial, Path(directory) / f"{trial.name}.{to}")
+    name = output.plain_name(f"{trial.name}.{to}", source=f"trial {trial.name!r}")
+    return writers[to](trial, Path(directory) / name, force=force)
