@@ -86,13 +86,13 @@ def test_on_data_with_a_truth_each_cue_quotes_the_change_against_the_true_motion
     truth = pd.Series({"VVTO": 3.07, "HVTO": 3.25, "HCMTO": 2.30, "AMPSF": -76.0})
     t = cues.cues(optimum, FILM, SPREAD, truth=truth)
     # the film reads VVTO 0.30 m/s low: against the truth the cue is 0.63, not 0.93
-    assert t.loc["VVTO", "film_bias"] == pytest.approx(-0.30)
-    assert t.loc["VVTO", "change_truth"] == pytest.approx(0.63)
+    assert t.loc["VVTO", "film bias"] == pytest.approx(-0.30)
+    assert t.loc["VVTO", "change against truth"] == pytest.approx(0.63)
     assert "0.93 m/s faster than the film" in t.loc["VVTO", "text"]
     assert t.loc["VVTO", "text"].endswith("against the true motion 0.63 m/s faster")
     # the film's bias can reverse a cue: slower than the film, and slower than the truth too
     assert t.loc["HVTO", "text"].endswith("against the true motion 0.15 m/s slower")
     assert "against the true" not in t.loc["AMPSF", "text"]  # not a cue: no comparison
-    assert "change_truth" not in cues.cues(optimum, FILM, SPREAD).columns
+    assert "change against truth" not in cues.cues(optimum, FILM, SPREAD).columns
     with pytest.raises(ValueError, match="truth has no finite HCMTO"):
         cues.cues(optimum, FILM, SPREAD, truth=truth.drop("HCMTO"))

@@ -133,3 +133,85 @@ def test_table_marks_the_cells_of_count_columns_for_nbval():
         report.table(runs, counts=["nfev", "rounds"])
     with pytest.raises(ValueError, match="whole numbers"):
         report.table(runs, counts=["J"])
+
+
+@pytest.mark.parametrize(
+    "frame",
+    [
+        pd.DataFrame({"mass_fraction": [0.044]}),  # a snake_case column
+        pd.DataFrame({"ΔHVH (m/s)": [0.1]}, index=["DELTA_HVH"]),  # an ALL_CAPS row label
+        pd.DataFrame({"x (m)": [1.0]}, index=pd.Index(["a"], name="n_intervals")),  # index name
+        pd.DataFrame([[1.0]], columns=pd.MultiIndex.from_tuples([("mc", "mc_sd")])),  # a level
+    ],
+)
+def test_table_refuses_headers_that_read_as_code(frame):
+    with pytest.raises(ValueError, match="not identifiers"):
+        report.table(frame)
+    with pytest.raises(ValueError, match="not identifiers"):
+        report.flag_cells(frame, {})
+
+
+def test_table_accepts_reader_words_and_thesis_symbols():
+    frame = pd.DataFrame({"AM_pt (kg m^2/s)": [1.0], "J, full model": [2.0], "t_c (s)": [0.2]})
+    html = report.table(frame, units={"J, full model": "–"}).to_html()
+    assert "AM_pt (kg m²/s)" in html and "^" not in html  # powers as superscripts
+
+
+def test_table_prints_float_labels_without_trailing_zeros():
+    margins = pd.DataFrame([[0.1459, 0.1241]], columns=pd.Index([0.17, 0.18], name="t_c (s)"))
+    html = report.table(margins, decimals=4).to_html()
+    assert ">0.17<" in html and ">0.18<" in html and "0.170000" not in html
+    cutoffs = pd.Series([0.86, 0.9], index=pd.Index([4.0, 6.0], name="cut-off (Hz)"), name="x")
+    html = report.table(cutoffs).to_html()
+    assert ">4<" in html and ">6<" in html and "4.000" not in html
+
+
+def test_table_hides_a_bare_row_number_but_keeps_a_named_one():
+    html = report.table(pd.DataFrame({"x (m)": [1.0, 2.0, 3.0]})).to_html()
+    assert "row_heading" not in html and ">0<" not in html
+    named = pd.DataFrame({"x (m)": [1.0, 2.0]}, index=pd.RangeIndex(2, name="start"))
+    assert "row_heading" in report.table(named).to_html()
+
+
+def _header_rows(html: str) -> list[list[str]]:
+    head = html.split("<thead>")[1].split("</thead>")[0]
+    return [re.findall(r"<th[^>]*>([^<]*)</th>", row) for row in head.split("</tr>")[:-1]]
+
+
+def test_table_writes_the_index_name_in_the_corner_not_in_a_row_of_blanks():
+    frame = pd.DataFrame(
+        {"mass (kg)": [3.0, 3.9]}, index=pd.Index(["forearm", "arm"], name="segment")
+    )
+    assert _header_rows(report.table(frame).to_html()) == [["segment", "mass (kg)"]]
+    index = pd.MultiIndex.from_tuples([("trial1", "THC"), ("trial1", "HCM")])
+    two = pd.DataFrame({"thesis": [0.19, 2.7]}, index=index.set_names(["trial", "variable"]))
+    assert _header_rows(report.table(two).to_html()) == [["&nbsp;", "trial / variable", "thesis"]]
+    columns = pd.MultiIndex.from_tuples([("HVTO", "bias"), ("HVTO", "RMS")])
+    grouped = pd.DataFrame([[0.1, 0.2]], columns=columns, index=pd.Index(["6 Hz"], name="strategy"))
+    rows = _header_rows(report.table(grouped).to_html())
+    assert len(rows) == 2 and rows[1][0] == "strategy" and all(c.strip() for c in rows[1])
+
+
+def test_table_marks_long_tables_and_tables_wide_on_purpose():
+    short = report.table(pd.DataFrame({"x (m)": np.arange(15.0)})).to_html()
+    long = report.table(pd.DataFrame({"x (m)": np.arange(16.0)})).to_html()
+    assert report.LONG_CLASS not in short and f"vaultbook-table {report.LONG_CLASS}" in long
+    wide = report.table(pd.DataFrame({"x (m)": [1.0]}), wide=True).to_html()
+    assert report.WIDE_CLASS in wide and report.WIDE_CLASS not in short
+    flagged = report.flag_cells(pd.DataFrame({"x (m)": [1.0]}), {}, wide=True).to_html()
+    assert report.WIDE_CLASS in flagged
+
+
+def test_body_table_prints_kg_m2():
+    from vaultlib.segments import thesis_body
+
+    html = report.table(report.body_table(thesis_body())).to_html()
+    assert "kg m²" in html and "kg m^2" not in html
+
+
+def test_row_decimals_give_each_unit_its_decimals_but_named_columns_keep_theirs():
+    index = pd.MultiIndex.from_tuples([("trial1", "THC (s)"), ("trial1", "AMPF (kg m^2/s)")])
+    frame = pd.DataFrame({"measured": [0.19123, -109.8712], "z": [0.51, -2.34]}, index=index)
+    html = report.table(frame, decimals={"z": 1}, row_decimals={"AMPF (kg m^2/s)": 1}).to_html()
+    assert ">0.191<" in html and ">-109.9<" in html and ">0.5<" in html and ">-2.3<" in html
+    assert "AMPF (kg m²/s)" in html

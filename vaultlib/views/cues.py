@@ -110,7 +110,8 @@ def cues(optimum: pd.Series, film: pd.Series, spread: pd.Series, *,
         One row a variable of :data:`CUES`: ``change`` (optimum - film, in the quoted unit and
         direction), ``spread`` (the same unit, >= 0), ``ratio`` (|change| / spread), ``given``
         (ratio > :data:`EVIDENCE`, with the margin of :mod:`vaultlib.views.decide`), ``unit``
-        and ``text`` (the cue's sentence, or why it is not given).
+        and ``text`` (the cue's sentence, or why it is not given); with ``truth``, also
+        ``change against truth`` (optimum - truth) and ``film bias`` (film - truth).
 
     Raises
     ------
@@ -127,9 +128,10 @@ def cues(optimum: pd.Series, film: pd.Series, spread: pd.Series, *,
         if not sd > 0:
             raise ValueError(f"cues: the spread of {c.variable} must be positive, got {sd}")
         change = c.scale * (float(optimum[c.variable]) - float(film[c.variable]))
+        true = None if truth is None else float(truth[c.variable])
         truth_cols = {} if truth is None else {
-            "change_truth": c.scale * (float(optimum[c.variable]) - float(truth[c.variable])),
-            "film_bias": c.scale * (float(film[c.variable]) - float(truth[c.variable])),
+            "change against truth": c.scale * (float(optimum[c.variable]) - true),
+            "film bias": c.scale * (float(film[c.variable]) - true),
         }  # fmt: skip
         flat_here = c.variable in flat
         given = not flat_here and decide.above(abs(change), EVIDENCE * sd,
@@ -144,7 +146,7 @@ def cues(optimum: pd.Series, film: pd.Series, spread: pd.Series, *,
             text = (f"{c.action.format(dir=words)}: {amount} {words} than the film "
                     f"({spread_words}, the film's spread)")  # fmt: skip
             if truth is not None:
-                text += "; " + _against_truth(c, truth_cols["change_truth"])
+                text += "; " + _against_truth(c, truth_cols["change against truth"])
         else:
             text = (f"No cue on {c.variable}: the optimum differs from the film by {amount}, "
                     f"within {EVIDENCE:g} times the film's spread ({spread_words})")  # fmt: skip

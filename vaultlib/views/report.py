@@ -3,7 +3,10 @@
 :func:`table` is the one formatter of every reader-facing table: units in the column names,
 a fixed number of decimals, integers as integers, no ``-0.000``, no pandas truncation,
 dtype footers or dict reprs, and a fixed HTML id (the stored outputs are compared by nbval);
-its ``counts`` columns are marked so that nbval does not compare them. :func:`glue` glues a
+its ``counts`` columns are marked so that nbval does not compare them. It refuses headers that
+read as code (``mass_fraction``, ``DELTA_HVH``), hides a bare 0..n index, writes the index's
+name in the header row's corner (no empty header row) and marks a long table (a sticky header
+on a phone) and a table wide on purpose for the book's CSS. :func:`glue` glues a
 number for the prose with a tolerance kind of :data:`TOLERANCES`, which nbval
 (``tools/nbval_numbers.py``) applies when a new execution prints other last digits.
 """
@@ -18,6 +21,15 @@ import numpy as np
 import pandas as pd
 
 from vaultlib.segments import SEGMENT_NAMES, BodyModel
+from vaultlib.views.headers import (  # noqa: F401  (re-exported for the chapters)
+    IDENTIFIER,
+    _corner,
+    _label,
+    check_headers,
+    reader_units,
+    variable_labels,
+    with_units,
+)
 
 #: How far a glued number may move between two executions before nbval fails its cell: kind ->
 #: (rtol, atol), the values a and b agreeing when ``|a - b| <= atol + rtol * max(|a|, |b|)``.
@@ -36,6 +48,12 @@ TOLERANCES: Mapping[str, tuple[float, float] | None] = MappingProxyType(
 #: not compare.
 COUNT_CLASS = "vaultbook-count"
 
+#: The HTML classes :func:`table` adds: a table of more than :data:`LONG_ROWS` rows (on a phone
+#: its header row and first column stay in view while it scrolls, ``book/_css/vaultbook.css``),
+#: and a table marked wide on purpose (``wide=True``), which may be wider than the text column.
+LONG_CLASS, WIDE_CLASS = "vaultbook-long", "vaultbook-wide"
+LONG_ROWS = 15
+
 
 def body_table(body: BodyModel) -> pd.DataFrame:
     """The body model as a table indexed by segment (SI units in the column names)."""
@@ -44,7 +62,7 @@ def body_table(body: BodyModel) -> pd.DataFrame:
             "length (m)": body.length,
             "mass (kg)": body.mass,
             "com (m)": body.com,
-            "inertia (kg m^2)": body.inertia,
+            "inertia (kg m^2)": body.inertia,  # Table IV.2's names; table() prints kg m²
         },
         index=pd.Index(SEGMENT_NAMES, name="segment"),
     )
@@ -99,7 +117,7 @@ def _text(value) -> str | None:
         return ", ".join(_text(v) or f"{v:g}" for v in value)
     if isinstance(value, int | float | np.number) or value is None:
         return None
-    return str(value)
+    return reader_units(str(value))
 
 
 def _number(value, decimals: int, scale: float | None) -> str:
@@ -144,8 +162,16 @@ def table(
     units=None,
     uuid=None,
     counts: Sequence[str] = (),
+    row_decimals: Mapping | None = None,
+    wide: bool = False,
 ):
     """A table for readers: a pandas Styler with every cell formatted once, the same way.
+
+    Headers are reader words with units (:func:`check_headers` refuses identifiers), powers
+    printed as superscripts (``kg m^2`` as ``kg m²``), float labels without trailing zeros; an
+    unnamed 0..n index is hidden, the index's name is written in the header row's corner (no
+    header row of its own), a table of more than :data:`LONG_ROWS` rows is marked
+    :data:`LONG_CLASS` (its header and first column stay in view on a phone).
 
     Parameters
     ----------
@@ -165,6 +191,13 @@ def table(
         Columns of counts that may differ from one execution to the next (e.g. a search's
         function evaluations): their whole numbers are printed as integers inside
         ``<span class="vaultbook-count">``, which nbval does not compare.
+    row_decimals : mapping of row label to int, optional, keyword-only
+        Decimals of a row's float cells, for a table whose rows carry different units (a key
+        is a row label or, in a multi-level index, a label of its last level); a column named
+        in a ``decimals`` mapping, or in ``counts``, keeps its own.
+    wide : bool, keyword-only
+        The table is wider than the text column on purpose (it cannot be split or transposed
+        sensibly): marked :data:`WIDE_CLASS`, which the browser test lets be wider.
 
     Returns
     -------
@@ -174,13 +207,18 @@ def table(
     Raises
     ------
     ValueError
-        If a column of ``counts`` is not in the table or holds other than whole numbers.
+        If a column of ``counts`` is not in the table or holds other than whole numbers, or a
+        header is an identifier (:func:`check_headers`).
 
     Examples
     --------
     >>> html = table(pd.DataFrame({"x": [-0.0001, 3.0], "n": [2.0, 3.0]})).to_html()
     >>> "-0.000" in html, ">0.000<" in html, ">3.000<" in html, ">2<" in html
     (False, True, True, True)
+    >>> table(pd.DataFrame({"mass_fraction": [0.044]}))  # doctest: +ELLIPSIS
+    Traceback (most recent call last):
+    ...
+    ValueError: table headers must be words, not identifiers: ['mass_fraction'] (rename...
     """
     if isinstance(data, pd.Series):
         frame = data.to_frame(data.name if data.name is not None else "value")
@@ -188,6 +226,7 @@ def table(
         frame = pd.Series(dict(data), dtype=object).to_frame("value")
     else:
         frame = pd.DataFrame(data)
+    check_headers(frame)
     missing = [c for c in counts if c not in frame.columns]
     if missing:
         raise ValueError(f"counts names columns {missing} not in the table")
@@ -196,7 +235,7 @@ def table(
         frame = frame.rename(columns={c: f"{c} ({u})" for c, u in units.items()})
         if isinstance(decimals, Mapping):
             decimals = {(f"{c} ({units[c]})" if c in units else c): d for c, d in decimals.items()}
-    formats = {}
+    formats, wholes = {}, set()
     for column in frame.columns:
         d = decimals.get(column, 3) if isinstance(decimals, Mapping) else decimals
         values = frame[column]
@@ -204,6 +243,7 @@ def table(
         finite = numbers[np.isfinite(numbers)]
         whole = values.dtype.kind in "iuf" and len(finite) and (finite % 1 == 0).all()
         scale = float(finite.abs().max()) if len(finite) else 1.0
+        wholes |= {column} if whole else set()
         if values.dtype.kind == "O":  # mixed values (options): each number on its own scale
             scale = None
 
@@ -216,8 +256,13 @@ def table(
             frame.to_json(orient="split", default_handler=str).encode(), usedforsecurity=False
         )
         uuid = "t" + digest.hexdigest()[:10]
+    bare = frame.index.name is None and frame.index.equals(pd.RangeIndex(len(frame)))
+    frame = _corner(frame)
     styler = frame.style.format(formats).set_uuid(uuid)
-    styler = styler.set_table_attributes('class="dataframe vaultbook-table"')  # the theme's look
+    classes = ["dataframe", "vaultbook-table"]  # the theme's look, then the book's
+    classes += [LONG_CLASS] if len(frame) > LONG_ROWS else []
+    classes += [WIDE_CLASS] if wide else []
+    styler = styler.set_table_attributes(f'class="{" ".join(classes)}"')
     text = [c for c in frame.columns if frame[c].dtype.kind not in "iufb"]
     if text and frame.columns.is_unique:  # words read from the left, numbers from the right
         styler = styler.set_properties(subset=text, **{"text-align": "left"})
@@ -229,8 +274,22 @@ def table(
                 columns = [c for c in frame.columns if c not in counts] if counts else slice(None)
                 whole_row = ([row], columns)
                 styler = styler.format(lambda x: _number(x, 0, 1.0), subset=whole_row)
-    if frame.index.dtype.kind == "f":
-        styler = styler.format_index(lambda v: _number(v, 3, 1.0))
+    if row_decimals:
+        named = set(decimals) if isinstance(decimals, Mapping) else set()
+        own = [c for c in frame.columns if c not in named | set(counts) | wholes]
+        own = [c for c in own if frame[c].dtype.kind == "f"]
+        for row in frame.index:
+            key = row if row in row_decimals else row[-1] if isinstance(row, tuple) else None
+            if own and key in row_decimals:
+                cells = frame.loc[[row], own].to_numpy(dtype=float)
+                finite = np.abs(cells[np.isfinite(cells)])
+                scale = float(finite.max()) if finite.size else 1.0
+                d = row_decimals[key]
+                styler = styler.format(lambda v, d=d, s=scale: _number(v, d, s),
+                                       subset=([row], own))  # fmt: skip
+    styler = styler.format_index(_label, axis=0).format_index(_label, axis=1)
+    if bare:  # a 0..n row number says nothing to a reader
+        styler = styler.hide(axis="index")
     return styler
 
 
@@ -329,7 +388,9 @@ def flag_deviations(
     return table(frame, decimals=decimals, uuid=uuid).apply(colour, axis=1)
 
 
-def flag_cells(frame: pd.DataFrame, rules, *, uuid: str = "table", decimals: int = 3):
+def flag_cells(frame: pd.DataFrame, rules, *, uuid: str = "table",
+               decimals: int | Mapping[str, int] = 3, row_decimals: Mapping | None = None,
+               wide: bool = False):  # fmt: skip
     """A styled table whose cells are highlighted by several rules, each in its own colour.
 
     Parameters
@@ -342,10 +403,13 @@ def flag_cells(frame: pd.DataFrame, rules, *, uuid: str = "table", decimals: int
         Series with the table's index, or an array of its length (NaN counts as False).
     uuid : str, keyword-only
         Fixed id of the HTML table, so that the stored output is the same on every run.
+    decimals, row_decimals, wide : keyword-only
+        As :func:`table`'s (``wide``: wider than the text column on purpose).
 
     Returns
     -------
     pandas.io.formats.style.Styler
+        :func:`table`'s, with its header rules.
     """
     style = pd.DataFrame("", index=frame.index, columns=frame.columns)
     for colour, (mask, columns) in rules.items():
@@ -356,4 +420,5 @@ def flag_cells(frame: pd.DataFrame, rules, *, uuid: str = "table", decimals: int
         if missing:
             raise ValueError(f"rule {colour!r} names columns {missing} not in the table")
         style.loc[rows, list(columns)] = f"background-color: {colour}"
-    return table(frame, decimals=decimals, uuid=uuid).apply(lambda _: style, axis=None)
+    styler = table(frame, decimals=decimals, uuid=uuid, row_decimals=row_decimals, wide=wide)
+    return styler.apply(lambda _: style.set_axis(styler.data.columns, axis=1), axis=None)
