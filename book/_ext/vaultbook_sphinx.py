@@ -19,6 +19,9 @@
   as (34) and referred to as (34) by ``{eq}`eq-34```, on whichever page it is written (with
   ``math_numfig: false`` in ``_config.yml``, Sphinx would otherwise count 1, 2, ... per page).
   Each label is written once in the book; a second ``eq-34`` is Sphinx's duplicate warning.
+* The figures of a page outside the numbered chapters are numbered from 1 on that page.
+* Figures have a phone layout (``vaultbook_narrow``: the narrow PNG each figure carries,
+  served below 600 px with ``<picture>``).
 * ``{pasted-figure} KEY`` with ``:doc:``, ``:alt:``, ``:name:`` and a caption as content: a
   figure glued on another page, shown here as a numbered figure with its own alt text
   (myst-nb's ``{glue:figure}`` reads only the page's own glue, and its ``{glue}`` with
@@ -106,6 +109,21 @@ def _pasted_alt(app, doctree, docname):
                 image["alt"] = figure["pasted_alt"]
 
 
+def _numbers_per_page(app, env):
+    """Number the figures and tables of an unnumbered page from 1 on that page.
+
+    Sphinx counts the figures of every page outside the numbered chapters with one counter,
+    so the own-film page's first figure was "Fig. 2" (after the summary's). A page of the
+    reference part now starts at 1, as a numbered chapter starts at N.1.
+    """
+    for numbers in env.toc_fignumbers.values():
+        for kind, ids in numbers.items():
+            if ids and all(len(n) == 1 for n in ids.values()):
+                order = sorted(ids, key=lambda i: ids[i])
+                numbers[kind] = {i: (k + 1,) for k, i in enumerate(order)}
+    return []
+
+
 def _git_commit() -> str:
     """The commit the book is built from, and whether the work tree differs from it."""
     try:
@@ -157,11 +175,13 @@ def _dedupe_scripts(app, pagename, templatename, context, doctree):
 
 def setup(app):
     app.setup_extension("vaultbook_offline")
+    app.setup_extension("vaultbook_narrow")
     _thesis_numbers()
     app.connect("config-inited", _data_tags)
     app.connect("config-inited", _build_facts)
     app.connect("builder-inited", _status_in_words)
     app.add_directive("pasted-figure", _pasted_figure_directive())
     app.connect("doctree-resolved", _pasted_alt)
+    app.connect("env-get-updated", _numbers_per_page, priority=900)
     app.connect("html-page-context", _dedupe_scripts, priority=900)
     return {"parallel_read_safe": True, "parallel_write_safe": True}

@@ -196,7 +196,7 @@ def test_live_widget_redraws_on_slider_and_menu_changes(pair, data):
     assert (trial.value, coordinate.value, deriv.value) == ("synth", "x2", "velocity")
     assert (slider.min, slider.max, slider.step, slider.value) == (2.0, 15.0, 0.5, 6.0)
     first, first_label = bytes(image.value), label.value
-    assert png_size(first) == (640, 320)
+    assert png_size(first) == (2 * explore.FRAME_PX[0], 2 * explore.FRAME_PX[1])
     assert (
         f" {data.curves('synth', 'x2', 'velocity', 6.0).sign_changes} sign changes" in first_label
     )
@@ -258,14 +258,15 @@ def test_static_page_has_one_frame_per_cutoff_with_its_count(data, page):
     (view,) = p["views"]
     assert len(view["frames"]) == len(view["counts"]) == len(CUTOFFS)
     pngs = [base64.b64decode(f) for f in view["frames"]]
-    assert all(png_size(b) == (640, 320) for b in pngs)
+    assert all(png_size(b) == (2 * explore.FRAME_PX[0], 2 * explore.FRAME_PX[1]) for b in pngs)
     assert len(set(pngs)) == len(CUTOFFS)  # the smoothed curve moves with every cut-off
     for f, text in zip(CUTOFFS, view["counts"], strict=True):
         assert text.startswith(f"{data.curves('synth', 'x2', 'velocity', f).sign_changes} sign")
     start = int(np.argmin(np.abs(CUTOFFS - 6.0)))  # the thesis's cut-off is shown first
     assert f'value="{start}"' in page and f'max="{len(CUTOFFS) - 1}"' in page
     assert view["frames"][start] in page.split("<script")[0]
-    assert len(page) < 27 * 15_000  # small frames: the page stays light
+    # frames at the book's 2x (issue #28): about 21 kB each (at 1x they were 15 kB)
+    assert len(page) < 27 * 24_000  # small frames: the page stays light
 
 
 def test_static_page_is_offline_and_deterministic(data, page):

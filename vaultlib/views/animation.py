@@ -19,6 +19,7 @@ import numpy as np
 from matplotlib.animation import FuncAnimation
 
 from vaultlib.constants import HORSE_HEIGHT
+from vaultlib.views.narrow import NARROW_WIDTH_IN
 from vaultlib.views.plotting import draw_horse
 from vaultlib.views.style import SMALL_PT
 
@@ -108,7 +109,7 @@ def vault_animation(
     cm_b=None,
     captions: Sequence[str] | None = None,
     horse_height: float = HORSE_HEIGHT,
-    figsize: tuple[float, float] = (5.6, 6.0),
+    figsize: tuple[float, float] = (NARROW_WIDTH_IN, 5.2),
     dpi: float = 100.0,
     max_frames: int = MAX_FRAMES,
 ) -> FuncAnimation:
@@ -134,8 +135,10 @@ def vault_animation(
     horse_height : float
         Height of the top of the horse (m).
     figsize, dpi
-        Figure size (inches) and resolution of the frames: the two panels one above the other,
-        large enough that 9 pt text stays legible, small enough to keep the HTML small.
+        Figure size (inches) and resolution of the frames: the two panels one above the other.
+        The default width is a phone's (:data:`~vaultlib.views.narrow.NARROW_WIDTH_IN`), so
+        one set of frames shows 9 pt text at 9 px there without scrolling, and the HTML
+        stays small.
     max_frames : int
         Refuse more frames than this (the HTML grows with every frame).
 

@@ -35,7 +35,7 @@ from vaultlib.smoothing.explorer_data import (
     axis_label,
     check_choice,
 )
-from vaultlib.views.style import SMALL_PT
+from vaultlib.views.style import DPI, SMALL_PT
 
 __all__ = [
     "COORDINATES", "DERIVATIVES", "NAMES", "UNITS", "DEFAULT_CUTOFFS", "SLIDER", "ID_PREFIX",
@@ -51,19 +51,29 @@ ID_PREFIX = "vaultbook-explorer-"  # every static explorer's root element id sta
 # a page 2.6 % larger, level 7 1.9 ms for 12.5 % larger (about 14.6 kB of HTML a frame).
 # Level 8: a reader on a phone downloads the page, the build pays ~1 s more once.
 PNG_LEVEL = 8
+# One frame layout for every screen: FRAME_PX CSS pixels at which its SMALL_PT text is 9 px,
+# a phone's column (a 390 px phone less its margins) without scrolling; drawn at the book's 2x
+# (style.DPI), so a 2x screen shows it sharp. A desktop shows it up to 1.5x (DESKTOP_MAX_PX).
+FRAME_PX = (340, 290)
+DESKTOP_MAX_PX = 510
 
 
 class _Plot:
     """One Agg figure with raw, smoothed, truth lines; the smoothed line is blitted."""
 
-    def __init__(self, data: ExplorerData, *, width=640, height=320, dpi=80):
+    def __init__(self, data: ExplorerData, *, size=FRAME_PX, dpi=DPI):
         from matplotlib.backends.backend_agg import FigureCanvasAgg
         from matplotlib.figure import Figure
 
         self.data = data
-        self.fig = Figure(figsize=(width / dpi, height / dpi), dpi=dpi)
+        width, height = size  # CSS px, at which 1 pt of text is 1 px: 72 px per inch
+        self.fig = Figure(figsize=(width / 72, height / 72), dpi=dpi)
         FigureCanvasAgg(self.fig)
-        self.fig.subplots_adjust(left=0.12, right=0.98, bottom=0.15, top=0.86)
+        # room (px of the 340 x 290 frame): 58 left for the ticks and the axis label, 34
+        # below, 68 above for the two-row legend and the two-line title
+        self.fig.subplots_adjust(
+            left=58 / width, right=1 - 8 / width, bottom=34 / height, top=1 - 68 / height
+        )
         ax = self.ax = self.fig.add_subplot()
         self.raw = ax.plot([], [], "o", color="0.6", ms=2.5, label="raw (central differences)")[0]
         self.truth = ax.plot([], [], "--", color="k", lw=1.2, label="truth (dashed)")[0]
@@ -72,8 +82,11 @@ class _Plot:
         self.truth.set_animated(True)  # drawn over the smoothed line
         self.events = [ax.axvline(0, color="0.8", lw=0.8, zorder=0) for _ in range(2)]
         ax.set_xlabel("time (s)")
-        ax.grid(True, color="0.93")
-        self.legend = self.fig.legend(loc="upper center", ncols=3, frameon=False, fontsize=SMALL_PT)
+        ax.grid(True, color="0.88")
+        self.legend = self.fig.legend(
+            loc="upper left", ncols=2, frameon=False, fontsize=SMALL_PT, borderaxespad=0.2,
+            columnspacing=1.0, handlelength=1.6,
+        )  # fmt: skip
         self._background = None
 
     def show(self, trial, coordinate, derivative, curves: Curves, limits) -> None:
@@ -88,11 +101,11 @@ class _Plot:
         self.ax.set_xlim(curves.time[0], curves.time[-1])
         self.ax.set_ylim(*limits)
         self.ax.set_ylabel(axis_label(coordinate, derivative))
-        raw = "raw (dots)" if derivative == "position" else "raw (central differences, dots)"
+        raw = "raw (dots)" if derivative == "position" else "raw (central diff., dots)"
         self.legend.get_texts()[0].set_text(raw)
         name = NAMES[COORDINATES.index(coordinate)]
         self.ax.set_title(
-            f"{trial}: {derivative} of {coordinate} ({name}); grey lines: hand contact, take-off",
+            f"{trial}: {derivative} of {coordinate} ({name})\ngrey lines: hand contact, take-off",
             fontsize=SMALL_PT,
             loc="left",
         )
@@ -111,8 +124,8 @@ class _Plot:
             self.ax.draw_artist(self.truth)
         image = Image.frombuffer("RGBA", canvas.get_width_height(), canvas.buffer_rgba())
         out = io.BytesIO()
-        if optimize:  # small frames for the static page: a 64-colour palette
-            image = image.convert("RGB").quantize(64, method=Image.Quantize.FASTOCTREE)
+        if optimize:  # small frames for the static page: a 32-colour palette
+            image = image.convert("RGB").quantize(32, method=Image.Quantize.FASTOCTREE)
             image.save(out, "png", compress_level=PNG_LEVEL)
         else:
             image.save(out, "png", compress_level=1)
@@ -174,7 +187,7 @@ def explorer(
         value=float(cutoff), min=lo, max=hi, step=step, description="cut-off",
         readout_format=".1f", continuous_update=True, layout=w.Layout(width="60%"),
     )  # fmt: skip
-    image = w.Image(format="png", width=640, height=320)
+    image = w.Image(format="png", width=DESKTOP_MAX_PX)
     label = w.HTML()
 
     busy = []  # non-empty while a new view is set up: slider events then wait for it
@@ -318,6 +331,9 @@ def static_explorer(
         count=html.escape(frames[view0]["counts"][start]),
         png=frames[view0]["frames"][start],
         dpi=plot.fig.dpi,
+        width=FRAME_PX[0],
+        height=FRAME_PX[1],
+        shown=DESKTOP_MAX_PX,
         lo=payload["cutoffs"][0],
         hi=payload["cutoffs"][-1],
         data=json.dumps(payload, separators=(",", ":")).replace("</", "<\\/"),
@@ -331,8 +347,8 @@ style="vertical-align:middle;width:16em;max-width:45%"> \
 <span class="vaultbook-explorer-end">{hi} Hz</span></label><br>
 <span id="{root}-text">shown: <span id="{root}-cutoff">{cutoff}</span> Hz: \
 <span id="{root}-count">{count}</span></span></div>
-<img id="{root}-img" width="640" height="320" data-dpi="{dpi:g}" \
-style="max-width:100%;height:auto" \
+<img id="{root}-img" width="{width}" height="{height}" data-dpi="{dpi:g}" \
+style="width:{shown}px;max-width:100%;height:auto" \
 alt="The chosen coordinate of the chosen trial against time: raw values as grey dots, the \
 smoothed curve at the slider's cut-off as a solid blue line and, for synthetic data, the truth \
 as a black dashed line" \

@@ -2,7 +2,8 @@
 
 Plotting lives at the edge of the library: nothing in the mechanics imports this module.
 Importing it applies the book's figure style (:mod:`vaultlib.views.style`: 2x resolution, no
-text below 9 pt).
+text below 9 pt) and, in IPython, gives every figure its phone layout
+(:mod:`vaultlib.views.narrow`).
 """
 
 from __future__ import annotations
@@ -13,9 +14,12 @@ from matplotlib.axes import Axes
 from matplotlib.patches import Patch, Rectangle
 
 from vaultlib.constants import HORSE_HEIGHT, G
+from vaultlib.views.narrow import DRAW_WIDTH_IN, narrow_version
+from vaultlib.views.narrow import install as _install_narrow
 from vaultlib.views.style import MAX_WIDTH_IN, SMALL_PT, apply_book_style
 
 apply_book_style()
+_install_narrow()  # in IPython, every figure's PNG carries its phone layout
 
 HORSE_LENGTH = 1.60  # length of the men's long horse (m), FIG apparatus norms
 HORSE_BODY_DEPTH = 0.35  # drawn depth of the horse body below its top (m), for the picture only
@@ -73,7 +77,9 @@ def draw_body(
         ax.plot(*cm, "o", color="k", alpha=alpha, ms=4)
 
 
-def body_key(ax: Axes, *, cm: bool = True, color: str = "0.3", **legend) -> None:
+def body_key(
+    ax: Axes, *, cm: bool = True, color: str = "0.3", outside: bool = False, **legend
+) -> None:
     """A legend that also says what the stick figures' markers are.
 
     Adds to the axes' labelled lines: a line with small dots (segments and joints), an open
@@ -86,6 +92,9 @@ def body_key(ax: Axes, *, cm: bool = True, color: str = "0.3", **legend) -> None
         Include the centre-of-mass dot.
     color : str, keyword-only
         Colour of the key's stick and circle.
+    outside : bool, keyword-only
+        Put the key below the axes, outside them, where it hides nothing (the figure needs
+        constrained layout); ``loc`` is then not used.
     **legend
         Passed to ``ax.legend`` (e.g. ``loc``, ``ncols``).
     """
@@ -100,7 +109,13 @@ def body_key(ax: Axes, *, cm: bool = True, color: str = "0.3", **legend) -> None
     ]
     if cm:
         key.append(Line2D([], [], color="k", marker="o", ms=4, ls="", label="centre of mass"))
-    ax.legend(handles=handles + key, labels=labels + [h.get_label() for h in key], **legend)
+    handles, labels = handles + key, labels + [h.get_label() for h in key]
+    if outside:
+        legend.pop("loc", None)
+        legend.setdefault("ncols", min(len(handles), 2))  # two columns fit a phone too
+        ax.figure.legend(handles, labels, loc="outside lower center", frameon=False, **legend)
+    else:
+        ax.legend(handles=handles, labels=labels, **legend)
 
 
 def kinegram(
@@ -141,6 +156,11 @@ def scene(figsize=(8, 4)) -> tuple[plt.Figure, Axes]:
     return fig, ax
 
 
+def shown_name(variable: str) -> str:
+    """A Table III.1 variable as the thesis prints it: ``DELTA_HVH`` is ΔHVH."""
+    return variable.replace("DELTA_", "\N{GREEK CAPITAL LETTER DELTA}")
+
+
 def deterministic_diagram(values=None, *, figsize=(8.5, 10.0)) -> plt.Figure:
     """Draw the deterministic model (Fig III.5) as a layered graph.
 
@@ -164,7 +184,7 @@ def deterministic_diagram(values=None, *, figsize=(8.5, 10.0)) -> plt.Figure:
         x, y = xy[node.key]
         text = node.label
         if node.variable:
-            text += f"\n[{node.variable}]"
+            text += f"\n[{shown_name(node.variable)}]"
             if values is not None and node.variable in values:
                 text += f"\n{values[node.variable]}"
         face = "#dbe9f6" if node.variable else "#f2f2f2"
@@ -190,6 +210,63 @@ def deterministic_diagram(values=None, *, figsize=(8.5, 10.0)) -> plt.Figure:
         )
     ax.set_xlim(-0.02, 1.02)
     ax.set_ylim(-0.6, n_levels - 0.4)
+    narrow_version(fig, lambda: deterministic_outline(values))
+    return fig
+
+
+def deterministic_outline(values=None, *, width_in: float = DRAW_WIDTH_IN) -> plt.Figure:
+    """The deterministic model as an indented outline: the phone layout of Fig III.5.
+
+    Each factor is listed under the box it is a factor of, one indent deeper, with its Table
+    III.1 variable and values; a factor of two boxes is written out under the first and named
+    again, "(above)", under the second.
+
+    Parameters
+    ----------
+    values : mapping, optional
+        As for :func:`deterministic_diagram`.
+    width_in : float, keyword-only
+        Width of the figure (in); its text is :data:`~vaultlib.views.style.SMALL_PT` points.
+    """
+    import textwrap
+
+    from vaultlib.deterministic import EDGES, NODES
+
+    nodes = {node.key: node for node in NODES}
+    children: dict[str, list[str]] = {}
+    for parent, child in EDGES:
+        children.setdefault(parent, []).append(child)
+    indent_in, char_in = 0.14, 0.078  # one level's indent; a 9 pt character's mean width (in)
+    lines: list[tuple[int, str, bool]] = []  # (depth, text, is the box of a variable)
+    seen: set[str] = set()
+
+    def visit(key: str, depth: int) -> None:
+        node = nodes[key]
+        name = node.label.replace("\n", " ")
+        name += f" [{shown_name(node.variable)}]" if node.variable else ""
+        name += " (above)" if key in seen else ""
+        room = max(12, int((width_in - depth * indent_in) / char_in))
+        lines.extend((depth, part, bool(node.variable)) for part in textwrap.wrap(name, room))
+        if key in seen:
+            return
+        seen.add(key)
+        if values is not None and node.variable in values:
+            room = max(12, int((width_in - (depth + 1) * indent_in) / char_in))
+            text = "   ".join(str(values[node.variable]).splitlines())
+            lines.extend((depth + 1, part, False) for part in textwrap.wrap(text, room))
+        for child in children.get(key, []):
+            visit(child, depth + 1)
+
+    root = next(node.key for node in NODES if all(node.key != c for _, c in EDGES))
+    visit(root, 0)
+    line_in = SMALL_PT * 1.45 / 72
+    fig = plt.figure(figsize=(width_in, line_in * (len(lines) + 0.6)))
+    ax = fig.add_axes((0, 0, 1, 1))
+    ax.set_axis_off()
+    ax.set(xlim=(0, width_in), ylim=(len(lines) - 0.2, -0.6))
+    for row, (depth, text, variable) in enumerate(lines):
+        box = {"boxstyle": "round,pad=0.15", "fc": "#dbe9f6", "ec": "none"} if variable else None
+        ax.text(depth * indent_in + 0.05, row, text, va="center", fontsize=SMALL_PT, bbox=box)
     return fig
 
 
@@ -254,7 +331,10 @@ def plot_events(time, events: dict, *, evidence: dict | None = None, joints=None
     """
     time = np.asarray(time, dtype=float)
     if ax is None:
-        fig, ax = plt.subplots(2, 1, sharex=True, figsize=(7, 5))
+        # a phone's width (vaultlib.views.narrow): the own-film page shows this figure
+        fig, ax = plt.subplots(
+            2, 1, sharex=True, figsize=(DRAW_WIDTH_IN, 6.6), layout="constrained"
+        )
     else:
         fig = ax[0].figure
     if evidence is not None:
@@ -268,13 +348,17 @@ def plot_events(time, events: dict, *, evidence: dict | None = None, joints=None
         ax[0].plot(time, j[:, 0, 1], ls="--", label="wrist height (m)")
         ax[0].plot(time, j[:, 5, 1], ls="--", label="ankle height (m)")
     for name, style in (("hand_contact", "g"), ("takeoff", "r"), ("landing", "b")):
-        for a in ax:
-            a.axvline(time[events[name]], c=style, lw=1)
-        ax[0].annotate(name, (time[events[name]], 1.0), xycoords=("data", "axes fraction"),
-                       rotation=90, va="top", ha="right", fontsize=SMALL_PT)  # fmt: skip
+        for a in ax:  # named in the key, where no curve hides the name
+            a.axvline(time[events[name]], c=style, lw=1, label=name.replace("_", " "))
     ax[1].set_xlabel("time (s)")
-    for a in ax:
-        a.legend(fontsize=SMALL_PT, loc="best")
+    # each key under its panel, covering no curve
+    ax[0].legend(fontsize=SMALL_PT, loc="upper center", bbox_to_anchor=(0.5, -0.04), ncols=2,
+                 frameon=False)  # fmt: skip
+    handles, labels = ax[1].get_legend_handles_labels()
+    keep = [i for i, label in enumerate(labels) if label not in ("hand contact", "takeoff",
+                                                                  "landing")]  # fmt: skip
+    fig.legend([handles[i] for i in keep], [labels[i] for i in keep], fontsize=SMALL_PT,
+               loc="outside lower center", ncols=2, frameon=False)  # fmt: skip
     return fig
 
 
@@ -298,7 +382,8 @@ def sign_change_curve(
     target : array_like, shape (k,), optional, keyword-only
         Published counts, one per cut-off, drawn dashed in the cut-off's colour.
     marks : dict, optional, keyword-only
-        Label -> noise level (m), drawn as vertical lines (e.g. the stated digitizing error).
+        Label -> noise level (m), drawn as vertical grey lines (solid, dash-dot, dashed) named
+        in the key below the axes with the cut-offs (the figure needs constrained layout).
     band : bool, keyword-only
         Draw the mean +- one standard deviation.
     """
@@ -312,14 +397,16 @@ def sign_change_curve(
         ax.axhline(curve.noise_alone[j], color=color, ls=":", lw=1)
         if target is not None:
             ax.axhline(np.asarray(target, dtype=float)[j], color=color, ls="--", lw=1)
-    for k, (label, level) in enumerate((marks or {}).items()):
-        ax.axvline(1000.0 * level, color="0.4", lw=0.8, ls=("-", "-.", "--")[k % 3])
-        ax.annotate(label, (1000.0 * level, 0.02), xycoords=("data", "axes fraction"),
-                    rotation=90, ha="right", va="bottom", fontsize=SMALL_PT)  # fmt: skip
+    for k, (label, level) in enumerate((marks or {}).items()):  # named in the key, not on
+        # the curves
+        ls = ("-", "-.", "--")[k % 3]
+        ax.axvline(1000.0 * level, color="0.4", lw=0.8, ls=ls, label=label)
     ax.axhline((curve.n_points - 1) / 2, color="k", lw=0.6, alpha=0.5)
     ax.set_xscale("log")
     ax.set(xlabel="white digitizing error, standard deviation (mm)", ylabel="sign changes")
-    ax.legend(fontsize=SMALL_PT, loc="upper left")
+    handles, labels = ax.get_legend_handles_labels()
+    ax.figure.legend(handles, labels, loc="outside lower center", ncols=3, frameon=False,
+                     fontsize=SMALL_PT)  # fmt: skip
 
 
 KEY_INSTANTS = ("hand contact", "take-off", "peak", "landing")
@@ -377,11 +464,12 @@ def limit_gains(ax: Axes, table) -> None:
     table : pandas.DataFrame
         :func:`vaultlib.optimize.limiting_constraints` (``constraint``, ``predicted_gain_cm``
         and, if verified, ``verified_gain_cm`` and ``active_set_changed``): one pair of
-        horizontal bars a limit, the largest at the top; a limit whose active set changed
-        when relaxed is hatched.
+        horizontal bars a limit, the largest at the top, its name written above them; a
+        limit whose active set changed when relaxed is hatched. The key goes below the axes
+        (the figure needs constrained layout).
     """
     y = np.arange(len(table))[::-1]
-    h = 0.38
+    h = 0.28
     ax.barh(y + h / 2, table["predicted_gain_cm"], h, color="0.7")
     handles = [Patch(color="0.7", label="predicted (multiplier)")]
     if "verified_gain_cm" in table:
@@ -393,10 +481,16 @@ def limit_gains(ax: Axes, table) -> None:
         handles.append(Patch(color="C0", label="verified (re-optimized)"))
         if changed.any():
             handles.append(Patch(facecolor="C0", hatch="//", label="verified, active set changed"))
-    ax.set_yticks(y, [f"{c}\n({t})" for c, t in zip(table["constraint"], table["table"],
-                                                     strict=True)], fontsize=SMALL_PT)  # fmt: skip
+    # each limit named above its bars, across the axes: long names need no margin, so the
+    # figure keeps its bars wide at any width (a phone's too)
+    for yk, c, t in zip(y, table["constraint"], table["table"], strict=True):
+        ax.annotate(f"{c}\n({t})", (0, yk + h + 0.04), xycoords=("axes fraction", "data"),
+                    va="bottom", ha="left", fontsize=SMALL_PT, annotation_clip=False)  # fmt: skip
+    ax.set_yticks([])
+    ax.set_ylim(-0.5, len(table) - 0.02)
     step = table.attrs.get("step")
     size = f"a {100 * step:g} % relaxation" if step else "the relaxation"
-    ax.set_xlabel(f"gain in J for {size} (cm of height plus distance)")
+    ax.set_xlabel(f"gain for {size} (cm of height plus distance)")
     ax.axvline(0, color="k", lw=0.6)
-    ax.legend(handles=handles, fontsize=SMALL_PT, loc="lower right")
+    ax.figure.legend(handles=handles, fontsize=SMALL_PT, loc="outside lower center", ncols=2,
+                     frameon=False)  # fmt: skip
