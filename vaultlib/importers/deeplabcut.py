@@ -53,6 +53,28 @@ def _dlc_frames(index: list[list[str]], *, source: str, first_line: int) -> np.n
     return np.array(frames, dtype=np.int64)
 
 
+_PREDICTED, _LABELLED = frozenset({"x", "y", "likelihood"}), frozenset({"x", "y"})
+
+
+def _labelled(cols: dict, names: list[str], *, source: str, what: str) -> bool:
+    """Whether the body parts' coordinates are labels (x, y) rather than predictions (x, y,
+    likelihood); refuse anything else, or the two mixed in one ``what`` (file, table)."""
+    kinds = {frozenset(cols[n]) for n in names}
+    if not names or not kinds <= {_PREDICTED, _LABELLED}:
+        bad = next((n for n in names if frozenset(cols[n]) not in (_PREDICTED, _LABELLED)), None)
+        raise TrialFormatError(
+            f"{source}: body part {bad!r} has coords {sorted(cols[bad]) if bad else []}: "
+            "DeepLabCut writes x, y and likelihood (predictions) or x and y (labelled frames, "
+            "CollectedData_*)"
+        )
+    if len(kinds) > 1:
+        raise TrialFormatError(
+            f"{source}: some body parts have a likelihood and others not: predictions and "
+            f"labels mixed in one {what}"
+        )
+    return kinds == {_LABELLED}
+
+
 def _frame_order(frames: np.ndarray) -> tuple[np.ndarray, tuple[int, int] | None]:
     """The rows of labelled images in frame order, and the first two rows of one frame (or
     None): DeepLabCut lists the extracted images in the order they were labelled."""
@@ -108,20 +130,7 @@ def read_deeplabcut(path, *, likelihood: float = DLC_PCUTOFF) -> Tracks:
             names.append(name)
             cols[name] = {}
         cols[name][coords[k]] = k
-    kinds = {frozenset(c) for c in cols.values()}
-    if not names or not kinds <= {frozenset({"x", "y", "likelihood"}), frozenset({"x", "y"})}:
-        bad = next((n for n in names if set(cols[n]) not in ({"x", "y", "likelihood"},
-                                                             {"x", "y"})), None)  # fmt: skip
-        raise TrialFormatError(
-            f"{source}: body part {bad!r} has coords {sorted(cols[bad]) if bad else []}: "
-            "DeepLabCut writes x, y and likelihood (predictions) or x and y (labelled frames)"
-        )
-    if len(kinds) > 1:
-        raise TrialFormatError(
-            f"{source}: some body parts have a likelihood and others not: predictions and "
-            "labels mixed in one file"
-        )
-    labelled = kinds == {frozenset({"x", "y"})}
+    labelled = _labelled(cols, names, source=source, what="file")
     data = rows[n_head:]
     if not data:
         raise TrialFormatError(f"{source}: header rows and no data rows")

@@ -26,7 +26,7 @@ import numpy as np
 
 from vaultlib.film import limits
 from vaultlib.film.checks import TrialFormatError
-from vaultlib.importers.deeplabcut import _dlc_frames, _frame_order
+from vaultlib.importers.deeplabcut import _dlc_frames, _frame_order, _labelled
 from vaultlib.importers.formats import DLC_PCUTOFF, Tracks
 
 __all__ = ["read_deeplabcut_h5", "H5_SIGNATURE"]
@@ -165,19 +165,7 @@ def read_deeplabcut_h5(path, *, likelihood: float = DLC_PCUTOFF, key: str | None
         if coord in cols[name]:
             raise TrialFormatError(f"{source}: body part {name!r} has two {coord!r} columns")
         cols[name][coord] = col
-    kinds = {frozenset(cols[n]) for n in names}
-    if not kinds <= {frozenset({"x", "y", "likelihood"}), frozenset({"x", "y"})}:
-        bad = next(n for n in names if set(cols[n]) not in ({"x", "y", "likelihood"}, {"x", "y"}))
-        raise TrialFormatError(
-            f"{source}: body part {bad!r} has coords {sorted(cols[bad])}: DeepLabCut writes x, y "
-            "and likelihood (predictions) or x and y (labelled frames, CollectedData_*.h5)"
-        )
-    if len(kinds) > 1:
-        raise TrialFormatError(
-            f"{source}: some body parts have a likelihood and others not: predictions and "
-            "labels mixed in one table"
-        )
-    labelled = kinds == {frozenset({"x", "y"})}
+    labelled = _labelled(cols, names, source=source, what="table")
     frames = _frames(df.index, labelled, source)
     xy = np.empty((len(df), len(names), 2))
     low: dict[str, list[int]] = {}
