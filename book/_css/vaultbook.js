@@ -67,4 +67,19 @@
     });
   });
   window.addEventListener("resize", schedule);
+
+  /* A displayed equation wider than the column scrolls in its own box (vaultbook.css); say so
+     under it, as under a wide figure. MathJax typesets after load: wait for it. */
+  function markEquations() {
+    document.querySelectorAll('mjx-container[display="true"]').forEach(function (eq) {
+      eq.classList.toggle("vaultbook-wide-eq", eq.scrollWidth > eq.clientWidth + 1);
+    });
+  }
+  window.addEventListener("load", function () {
+    var ready = window.MathJax && MathJax.startup && MathJax.startup.promise;
+    (ready ? MathJax.startup.promise : Promise.resolve()).then(markEquations);
+  });
+  window.addEventListener("resize", function () {
+    window.requestAnimationFrame(markEquations);
+  });
 })();

@@ -22,17 +22,19 @@ import pytest
 SHOTS = Path(__file__).resolve().parents[2] / "_build" / "screenshots"
 WIDTHS = (1280, 390)  # desktop, phone; 390 last (the relayout on resize)
 
-# Per image in the page's main content: natural and displayed width, its dpi, the min-width
-# book/_css/vaultbook.js gave it, alt text, and whether it is a cell output inside a <figure>
-# with a non-empty caption.
+# Per image in the page's main content: natural and displayed width, the file shown (a
+# <picture> gives a phone its narrow layout), its dpi, the min-width book/_css/vaultbook.js
+# gave it, alt text, and whether it is a cell output inside a <figure> with a non-empty caption.
 IMAGES = """() => [...document.querySelectorAll('main img')].map(i => ({
   src: (i.getAttribute('src') || '').slice(0, 80),
+  current: (i.currentSrc || '').split('/').pop().slice(0, 80),
+  phone_source: !!(i.parentElement && i.parentElement.tagName === 'PICTURE'),
   natural: i.naturalWidth,
   shown: i.getBoundingClientRect().width,
   dpi: Number(i.dataset.dpi || 0),
   widened: i.style.minWidth,
   alt: (i.getAttribute('alt') || '').trim(),
-  output: !!i.closest('div.cell_output, div.cell figure'),
+  output: !!i.closest('div.cell_output, figure'),
   interactive: !!i.closest('.vaultbook-explorer') || i.id.startsWith('_anim_img'),
   caption: ((i.closest('figure') || {querySelector: () => null})
             .querySelector('figcaption') || {innerText: ''}).innerText.trim(),
@@ -43,6 +45,17 @@ BROKEN_IMAGES = (
 OVERFLOW = "document.documentElement.scrollWidth - document.documentElement.clientWidth"
 MATHJAX = """() => (window.MathJax && MathJax.startup && MathJax.startup.promise)
   ? MathJax.startup.promise.then(() => true) : true"""
+# displayed equations wider than their box that vaultbook.js did not mark with its scroll hint
+UNHINTED_EQUATIONS = """() => [...document.querySelectorAll('mjx-container[display="true"]')]
+  .filter(e => e.scrollWidth > e.clientWidth + 1 && !e.classList.contains('vaultbook-wide-eq'))
+  .length"""
+# output tables wider than the text column, unless report.table marked them wide on purpose
+# (class vaultbook-wide): the first header cells of each, to name it
+WIDE_TABLES = """() => [...document.querySelectorAll('main div.cell_output table')]
+  .filter(t => !t.classList.contains('vaultbook-wide')
+    && t.scrollWidth > (document.querySelector('article.bd-article')
+                        || document.querySelector('main')).clientWidth + 1)
+  .map(t => [...t.querySelectorAll('th')].slice(0, 3).map(h => h.innerText.trim()).join(' | '))"""
 TWO_FRAMES = "() => new Promise(r => requestAnimationFrame(() => requestAnimationFrame(r)))"
 
 
@@ -102,6 +115,8 @@ def visit(browser, path: Path, doc: str) -> dict:
                 page.set_viewport_size({"width": width, "height": 900})
                 settle(page, width)
             seen["overflow"][width] = page.evaluate(OVERFLOW)
+            seen.setdefault("unhinted_equations", {})[width] = page.evaluate(UNHINTED_EQUATIONS)
+            seen.setdefault("wide_tables", {})[width] = page.evaluate(WIDE_TABLES)
             seen["images"][width] = page.evaluate(IMAGES)
             if width == WIDTHS[0]:  # the reader's screenshot, of the desktop page
                 SHOTS.mkdir(parents=True, exist_ok=True)
