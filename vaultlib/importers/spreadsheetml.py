@@ -83,7 +83,7 @@ class _Rows:
         self._row = None
         self._col = 0  # the column of the next cell
         self._cell = None  # (column, columns merged to its right) of the open cell
-        self._text: list[str] | None = None
+        self._collect = False  # inside a <Data> of an open cell: its text is kept
         self._data = ""
 
     def _attr(self, attrs, key: str, line: int, low: int) -> int | None:
@@ -104,7 +104,7 @@ class _Rows:
                 self._open_cell(attrs)
         elif name == _DATA:
             if self._cell is not None:
-                self._text = []
+                self._collect, self._data = True, ""
         elif name == _ROW:
             if self.sheets == 1:
                 self._row, self._col = (self._parser.CurrentLineNumber, []), 0
@@ -130,14 +130,14 @@ class _Rows:
         self._cell, self._data = (self._col, merge), ""
 
     def characters(self, content):
-        if self._text is not None:
-            self._text.append(content)
+        if self._collect:  # buffer_text: one call a cell, unless a comment or a buffer splits it
+            self._data += content
 
     def end(self, name):
         if name == _DATA:
-            if self._text is not None:
-                self._data = "".join(self._text).strip()
-                self._text = None
+            if self._collect:
+                self._data = self._data.strip()
+                self._collect = False
         elif name == _CELL:
             if self._cell is not None:
                 col, merge = self._cell
