@@ -144,11 +144,17 @@ def test_table_marks_the_cells_of_count_columns_for_nbval():
         pd.DataFrame([[1.0]], columns=pd.MultiIndex.from_tuples([("mc", "mc_sd")])),  # a level
     ],
 )
-def test_table_refuses_headers_that_read_as_code(frame):
+def test_headers_that_read_as_code_are_refused(frame):
     with pytest.raises(ValueError, match="not identifiers"):
-        report.table(frame)
-    with pytest.raises(ValueError, match="not identifiers"):
-        report.flag_cells(frame, {})
+        report.check_headers(frame)
+
+
+def test_a_users_trial_names_are_shown_as_they_are():
+    """Labels from the data are the user's: a book on trials called lena_first builds (the
+    browser test checks the book's own headers with check_headers, on its default data)."""
+    frame = pd.DataFrame({"lena_first": [2.75], "lena_second": [2.70]}, index=["HCM (m)"])
+    html = report.table(frame).to_html()
+    assert "lena_first" in html and "lena_second" in html
 
 
 def test_table_accepts_reader_words_and_thesis_symbols():

@@ -167,7 +167,7 @@ def table(
 ):
     """A table for readers: a pandas Styler with every cell formatted once, the same way.
 
-    Headers are reader words with units (:func:`check_headers` refuses identifiers), powers
+    Headers are reader words with units (:func:`check_headers`, in the browser test), powers
     printed as superscripts (``kg m^2`` as ``kg m²``), float labels without trailing zeros; an
     unnamed 0..n index is hidden, the index's name is written in the header row's corner (no
     header row of its own), a table of more than :data:`LONG_ROWS` rows is marked
@@ -207,18 +207,20 @@ def table(
     Raises
     ------
     ValueError
-        If a column of ``counts`` is not in the table or holds other than whole numbers, or a
-        header is an identifier (:func:`check_headers`).
+        If a column of ``counts`` is not in the table or holds other than whole numbers.
+
+    Notes
+    -----
+    The chapter words its own headers: the browser test applies :func:`check_headers` to every
+    table of the book's build, so none of them reads as code. The table itself does not refuse
+    an identifier, because labels also come from the data: a gymnast's trial may be called
+    ``lena_first``, and a book on it must show that name as it is.
 
     Examples
     --------
     >>> html = table(pd.DataFrame({"x": [-0.0001, 3.0], "n": [2.0, 3.0]})).to_html()
     >>> "-0.000" in html, ">0.000<" in html, ">3.000<" in html, ">2<" in html
     (False, True, True, True)
-    >>> table(pd.DataFrame({"mass_fraction": [0.044]}))  # doctest: +ELLIPSIS
-    Traceback (most recent call last):
-    ...
-    ValueError: table headers must be words, not identifiers: ['mass_fraction'] (rename...
     """
     if isinstance(data, pd.Series):
         frame = data.to_frame(data.name if data.name is not None else "value")
@@ -226,7 +228,6 @@ def table(
         frame = pd.Series(dict(data), dtype=object).to_frame("value")
     else:
         frame = pd.DataFrame(data)
-    check_headers(frame)
     missing = [c for c in counts if c not in frame.columns]
     if missing:
         raise ValueError(f"counts names columns {missing} not in the table")
