@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import io
 import math
+import pickle
 import struct
 import warnings
 import zlib
@@ -204,6 +205,16 @@ def narrow_png(fig) -> bytes:
             return _png(small)
         finally:
             plt.close(small)
+    try:  # restack a copy: the figure itself stays exactly as drawn, whatever matplotlib does
+        copy = pickle.loads(pickle.dumps(fig))
+    except Exception:  # an artist that cannot be pickled (a lambda formatter): restack in place
+        copy = None
+    if copy is not None:
+        try:
+            restacked(copy)
+            return _png(copy)
+        finally:
+            plt.close(copy)
     undo = restacked(fig)
     try:
         return _png(fig)
